@@ -1,1 +1,30 @@
-//! hpea-impact
+//! Lumped-parameter constrained head-impact models for a robot joint driven by an electric
+//! actuator (motor + harmonic drive), a pneumatic actuator, or the hybrid pneumatic-electric
+//! actuator (HPEA).
+//!
+//! Reference: S. Rouzbeh, D. W. Bone, G. Ashby, E. Li, "Design, Implementation and Control of
+//! an Improved Hybrid Pneumatic-Electric Actuator for Robot Arms", IEEE Access 7, 2019,
+//! section VII (Fig. 6 a-c, eqs. 30-49, Table 2).
+//!
+//! * [`params`]: joint-level parameters with the paper's values as defaults;
+//! * [`model`]: the reduction to the contact point (eq. 30, `K_PL = K_P/d_i^2`, eqs. 33-35);
+//! * [`air`]: the air stiffness variants (eqs. 45-49);
+//! * [`sim`]: the velocity-Verlet integration with sampled controllers, force delay,
+//!   saturation and Karnopp friction (eq. 31).
+//!
+//! ```
+//! use hpea_impact::{simulate, Actuator, ImpactParams, RunOptions};
+//! let r = simulate(&ImpactParams::paper(), Actuator::Electric, RunOptions::default()).unwrap();
+//! assert!((r.peak_force_n - 63.1).abs() < 0.03 * 63.1);
+//! ```
+
+pub mod air;
+pub mod error;
+pub mod model;
+pub mod params;
+pub mod sim;
+
+pub use error::ImpactError;
+pub use model::{Actuator, ContactPointModel};
+pub use params::{AirStiffnessModel, ImpactParams, InitialState};
+pub use sim::{simulate, simulate_all, ImpactResult, RunOptions, Trace};

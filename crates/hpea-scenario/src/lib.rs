@@ -1,1 +1,337 @@
-//! hpea-scenario
+//! Scenario files: what a safety engineer writes, turned into validated parameters and the
+//! ISO/TS 15066 check that applies.
+//!
+//! A scenario is a TOML file. Every section is optional; what it leaves out is the paper's
+//! value (Rouzbeh et al. 2019, Tables 2-4). Unknown fields are rejected with the field name
+//! and the line, so a typo never silently falls back to a default.
+//!
+//! ```toml
+//! [scenario]
+//! name = "my-cell"
+//! actuators = ["electric", "hybrid"]
+//!
+//! [check]
+//! body_region = "skull-and-forehead"
+//! contact_type = "quasi-static"
+//!
+//! [simulation]
+//! speed_m_per_s = 0.3
+//! ```
+//!
+//! The sections `[simulation]`, `[contact]`, `[link]`, `[payload]`, `[electric]`,
+//! `[pneumatic]` (with `[pneumatic.friction]`, `[pneumatic.air]`) and `[hybrid]` are the
+//! fields of [`hpea_impact::ImpactParams`]; `scenarios/paper-fig7.toml` spells out all of
+//! them.
+//!
+//! Data flows one way: scenario -> [`ImpactParams`] -> simulation -> [`ImpactResult`] ->
+//! [`Scenario::assess`] (the ISO check) -> report.
+
+use std::path::Path;
+
+use hpea_impact::params::{
+    ContactParams, ElectricParams, HybridParams, LinkParams, PayloadParams, PneumaticParams,
+    SimulationParams,
+};
+use hpea_impact::{Actuator, ImpactError, ImpactParams, ImpactResult};
+use hpea_iso15066::{check_peak_force, BodyRegion, ContactType, ForceCheck, IsoError, Verdict};
+use serde::{Deserialize, Serialize};
+
+/// Why a scenario could not be used.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario file {path}: {source}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML or has unknown or mistyped fields.
+    #[error("scenario {origin}: {message}")]
+    Parse {
+        /// File name or `<built-in>`.
+        origin: String,
+        /// The parser's message (names the field and the line).
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("scenario {origin}: {source}")]
+    Invalid {
+        /// File name or `<built-in>`.
+        origin: String,
+        /// The offending field, value and allowed range.
+        source: ImpactError,
+    },
+    /// The ISO check could not be made (e.g. a non-finite force).
+    #[error("ISO/TS 15066 check: {0}")]
+    Iso(#[from] IsoError),
+}
+
+/// Descriptive fields of a scenario, carried into results and reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioMeta {
+    /// Short name.
+    pub name: String,
+    /// What the scenario is about.
+    pub description: String,
+    /// Actuators to run, in order.
+    pub actuators: Vec<Actuator>,
+    /// Project (for sign-off).
+    pub project: Option<String>,
+    /// Reviewer (for sign-off).
+    pub reviewer: Option<String>,
+    /// Free-form notes.
+    pub notes: Option<String>,
+}
+
+impl Default for ScenarioMeta {
+    fn default() -> Self {
+        ScenarioMeta {
+            name: "paper-fig7".into(),
+            description:
+                "Constrained head impact at 0.25 m/s, d_i = 0.7 m (Rouzbeh et al. 2019, Fig. 7)"
+                    .into(),
+            actuators: Actuator::ALL.to_vec(),
+            project: None,
+            reviewer: None,
+            notes: None,
+        }
+    }
+}
+
+/// Which ISO/TS 15066 limit applies to the simulated contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CheckSpec {
+    /// Body region (default: the paper's constrained head, `skull-and-forehead`).
+    pub body_region: BodyRegion,
+    /// Contact type (default `quasi-static`: the head is clamped against a wall).
+    pub contact_type: ContactType,
+}
+
+impl Default for CheckSpec {
+    fn default() -> Self {
+        CheckSpec {
+            body_region: BodyRegion::SkullAndForehead,
+            contact_type: ContactType::QuasiStatic,
+        }
+    }
+}
+
+/// The file layout; flattened sections of `ImpactParams` (serde's `flatten` cannot be
+/// combined with `deny_unknown_fields`, so they are listed).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct ScenarioFile {
+    scenario: ScenarioMeta,
+    check: CheckSpec,
+    simulation: SimulationParams,
+    contact: ContactParams,
+    link: LinkParams,
+    payload: PayloadParams,
+    electric: ElectricParams,
+    pneumatic: PneumaticParams,
+    hybrid: HybridParams,
+}
+
+/// A loaded scenario: descriptive fields, the check to apply and the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Where it came from (file path or `<built-in paper-fig7>`).
+    pub origin: String,
+    /// Name, description, actuators, sign-off fields.
+    pub meta: ScenarioMeta,
+    /// The ISO/TS 15066 check.
+    pub check: CheckSpec,
+    /// The physics parameters (validated by [`Scenario::validated_params`]).
+    pub params: ImpactParams,
+}
+
+/// The ISO/TS 15066 verdict on one simulated impact.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Assessment {
+    /// The force check (limit used, contact type, margin, verdict, note).
+    pub force: ForceCheck,
+    /// Whether a pressure check was made. Pressure needs a contact area, which the lumped
+    /// model does not have: it is reported as unchecked rather than passed.
+    pub pressure_checked: bool,
+}
+
+impl Scenario {
+    /// The paper's Fig. 7 set-up (the built-in default scenario).
+    pub fn paper() -> Self {
+        Scenario {
+            origin: "<built-in paper-fig7>".into(),
+            meta: ScenarioMeta::default(),
+            check: CheckSpec::default(),
+            params: ImpactParams::paper(),
+        }
+    }
+
+    /// Parses a scenario from TOML text. `origin` names it in messages.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let scenario = Scenario {
+            origin: origin.to_string(),
+            meta: file.scenario,
+            check: file.check,
+            params: ImpactParams {
+                simulation: file.simulation,
+                contact: file.contact,
+                link: file.link,
+                payload: file.payload,
+                electric: file.electric,
+                pneumatic: file.pneumatic,
+                hybrid: file.hybrid,
+            },
+        };
+        scenario.validated_params()?;
+        Ok(scenario)
+    }
+
+    /// Reads and parses a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks every value (after any command-line overrides) and returns the parameters.
+    pub fn validated_params(&self) -> Result<&ImpactParams, ScenarioError> {
+        let invalid = |source| ScenarioError::Invalid {
+            origin: self.origin.clone(),
+            source,
+        };
+        if self.meta.actuators.is_empty() {
+            return Err(invalid(ImpactError::invalid(
+                "scenario.actuators",
+                "[]",
+                "a non-empty list of electric, pneumatic, hybrid",
+            )));
+        }
+        self.params.validate().map_err(invalid)?;
+        // The contact-point reduction has checks of its own (M_r - M_p > 0).
+        for &a in &self.meta.actuators {
+            hpea_impact::ContactPointModel::new(&self.params, a).map_err(invalid)?;
+        }
+        Ok(&self.params)
+    }
+
+    /// The ISO/TS 15066 check of one simulated impact against this scenario's region and
+    /// contact type. Conservative: a peak still rising at the end of the observation window
+    /// is at best INCONCLUSIVE, never a PASS; a non-finite peak is an error.
+    pub fn assess(&self, result: &ImpactResult) -> Result<Assessment, ScenarioError> {
+        let mut force = check_peak_force(
+            self.check.body_region,
+            self.check.contact_type,
+            result.peak_force_n,
+        )?;
+        if result.peak_at_window_end && force.verdict() == Verdict::Pass {
+            let bound = result.model.actuator_force_limit_n
+                + result.model.motor_force_limit_n.unwrap_or(0.0);
+            force = force.inconclusive(format!(
+                "contact force still rising at the end of the {:.3} s window; the actuator can press with up to {:.1} N (its force limit) if the contact is held",
+                result.window_s, bound
+            ));
+        }
+        Ok(Assessment {
+            force,
+            pressure_checked: false,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_paper() {
+        let s = Scenario::from_toml_str("", "<test>").unwrap();
+        assert_eq!(s.params, ImpactParams::paper());
+        assert_eq!(s.meta, ScenarioMeta::default());
+    }
+
+    #[test]
+    fn unknown_field_is_rejected_with_its_name() {
+        let err =
+            Scenario::from_toml_str("[simulation]\nspeed_m_per_sec = 0.3\n", "<test>").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("speed_m_per_sec"), "{msg}");
+        assert!(matches!(err, ScenarioError::Parse { .. }));
+    }
+
+    #[test]
+    fn unknown_section_is_rejected() {
+        let err = Scenario::from_toml_str("[simulaton]\n", "<test>").unwrap_err();
+        assert!(err.to_string().contains("simulaton"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_value_names_field_value_and_range() {
+        let err = Scenario::from_toml_str("[contact]\nhead_stiffness_n_per_m = -5.0\n", "<test>")
+            .unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("contact.head_stiffness_n_per_m"), "{msg}");
+        assert!(msg.contains("-5"), "{msg}");
+        assert!(msg.contains("> 0"), "{msg}");
+    }
+
+    #[test]
+    fn unknown_actuator_and_region_are_rejected() {
+        let err =
+            Scenario::from_toml_str("[scenario]\nactuators = [\"steam\"]\n", "<test>").unwrap_err();
+        assert!(err.to_string().contains("steam"), "{err}");
+        let err =
+            Scenario::from_toml_str("[check]\nbody_region = \"knee\"\n", "<test>").unwrap_err();
+        assert!(err.to_string().contains("knee"), "{err}");
+    }
+
+    #[test]
+    fn pneumatic_mass_larger_than_arm_is_an_error_not_a_panic() {
+        let err =
+            Scenario::from_toml_str("[pneumatic]\npiston_equivalent_mass_kg = 5.0\n", "<test>")
+                .unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("pneumatic.piston_equivalent_mass_kg"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn shipped_paper_scenario_equals_the_built_in_preset() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-fig7.toml");
+        let s = Scenario::load(&path).unwrap();
+        assert_eq!(s.params, ImpactParams::paper());
+        assert_eq!(s.check, CheckSpec::default());
+        assert_eq!(s.meta.actuators, Actuator::ALL.to_vec());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn parsing_arbitrary_text_never_panics(text in "\\PC{0,200}") {
+            let _ = Scenario::from_toml_str(&text, "<proptest>");
+        }
+
+        #[test]
+        fn parsing_arbitrary_simulation_numbers_never_panics(
+            speed in proptest::num::f64::ANY,
+            dt in proptest::num::f64::ANY,
+            window in proptest::num::f64::ANY,
+        ) {
+            let text = format!(
+                "[simulation]\nspeed_m_per_s = {speed:?}\ndt_s = {dt:?}\nwindow_s = {window:?}\n"
+            );
+            let _ = Scenario::from_toml_str(&text, "<proptest>");
+        }
+    }
+}

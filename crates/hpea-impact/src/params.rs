@@ -1,0 +1,550 @@
+//! Joint-level parameters of the impact models, with the paper's values as defaults.
+//!
+//! Everything here is stated at the joint (torques in N m, inertias in kg m^2, gains in
+//! N m/rad) so that moving the contact point (`simulation.contact_distance_m`) maps every
+//! quantity consistently, as eq. 30 and the `K_PL = K_P / d_i^2` rule of eq. 36 do. The
+//! Table 2 values (given at `d_i = 0.7 m`) are recovered exactly at the paper's contact
+//! distance: e.g. the electric kinetic friction 4.9 N is stored as 4.9 N x 0.7 m = 3.43 N m.
+//!
+//! Every struct deserialises from a scenario file with unknown fields rejected and every
+//! missing field taken from the paper preset, so a scenario only states what it changes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{non_negative, positive, within, ImpactError};
+
+/// The full parameter set of one impact study (Tables 1-4 of the paper by default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImpactParams {
+    /// Run control: speed, contact distance, time steps, window.
+    pub simulation: SimulationParams,
+    /// The constrained head and the robot's compliant cover.
+    pub contact: ContactParams,
+    /// The link.
+    pub link: LinkParams,
+    /// An optional point payload on the link.
+    pub payload: PayloadParams,
+    /// Motor + 100:1 harmonic drive (Table 1, last column).
+    pub electric: ElectricParams,
+    /// The pneumatic actuator (four cylinders, rack and pinion), also the pneumatic half of
+    /// the hybrid.
+    pub pneumatic: PneumaticParams,
+    /// The hybrid's direct-drive motor (SM3430D).
+    pub hybrid: HybridParams,
+}
+
+/// How the run starts at contact onset (the paper does not say; see `paper-notes.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialState {
+    /// Every body at the approach speed, zero tracking error (`x_r = x_d = 0`) and the
+    /// pneumatic force history equal to the force commanded at zero error. This is the state
+    /// that reproduces the published electric peak of 63.1 N.
+    #[default]
+    ZeroError,
+    /// The steady pre-contact tracking lag: `x_d` ahead of `x_r` by the error at which the
+    /// proportional terms balance the kinetic + viscous friction not covered by feedforward.
+    SteadyLag,
+}
+
+/// Run control. `t = 0` is contact onset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationParams {
+    /// Approach speed of the arm at the contact point before impact (Fig. 7: 0.25 m/s).
+    pub speed_m_per_s: f64,
+    /// Distance `d_i` from the joint axis to the contact point (Table 2: 0.7 m).
+    pub contact_distance_m: f64,
+    /// How long after contact onset the run is observed.
+    ///
+    /// Default 0.1 s: the electric peak has long passed by then, and the pneumatic and hybrid
+    /// runs have bounced and pushed back in once (see `validation/README.md` for the window
+    /// dependence of their peaks).
+    pub window_s: f64,
+    /// Integration step (Table 2: 0.01 ms). Must divide `controller_period_s`.
+    pub dt_s: f64,
+    /// Controller sampling period `T_s` (Table 2: 1 ms); the controller output is held
+    /// between samples (zero-order hold).
+    pub controller_period_s: f64,
+    /// Zero-velocity band of the discrete-time Karnopp friction model (eq. 31): speeds with
+    /// `|v| <= band` count as `x_r' = 0`. Default 1e-3 m/s, i.e. 1 mm/s at the contact point.
+    pub zero_velocity_band_m_per_s: f64,
+    /// Initial state at contact onset.
+    pub initial_state: InitialState,
+    /// Controllers active (default). Off, the actuator forces are zero: with friction also
+    /// zero this is the closed-form mass-spring impact used for validation.
+    pub controllers_enabled: bool,
+}
+
+impl Default for SimulationParams {
+    fn default() -> Self {
+        SimulationParams {
+            speed_m_per_s: 0.25,
+            contact_distance_m: 0.7,
+            window_s: 0.1,
+            dt_s: 1e-5,
+            controller_period_s: 1e-3,
+            zero_velocity_band_m_per_s: 1e-3,
+            initial_state: InitialState::ZeroError,
+            controllers_enabled: true,
+        }
+    }
+}
+
+/// The constrained head and the robot's cover; in series they give `K_hc` (eq. 41).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactParams {
+    /// Compliant cover stiffness `K_c` (Table 2: 25 kN/m).
+    pub cover_stiffness_n_per_m: f64,
+    /// Head stiffness `K_h` (Table 2: 150 kN/m, the ISO/TS 15066 skull/forehead value).
+    pub head_stiffness_n_per_m: f64,
+}
+
+impl Default for ContactParams {
+    fn default() -> Self {
+        ContactParams {
+            cover_stiffness_n_per_m: 25e3,
+            head_stiffness_n_per_m: 150e3,
+        }
+    }
+}
+
+/// The link.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LinkParams {
+    /// Link moment of inertia about the joint axis, `I_link` (Table 2: 0.068 kg m^2).
+    pub inertia_kg_m2: f64,
+}
+
+impl Default for LinkParams {
+    fn default() -> Self {
+        LinkParams {
+            inertia_kg_m2: 0.068,
+        }
+    }
+}
+
+/// A point payload on the link; it adds `m d^2` to the inertia of eq. 30. The impact
+/// simulations of the paper use no payload.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PayloadParams {
+    /// Payload mass (default 0 kg).
+    pub mass_kg: f64,
+    /// Distance of the payload's centre of mass from the joint axis (default 0.7 m, the
+    /// paper's `d_p`).
+    pub distance_m: f64,
+}
+
+impl Default for PayloadParams {
+    fn default() -> Self {
+        PayloadParams {
+            mass_kg: 0.0,
+            distance_m: 0.7,
+        }
+    }
+}
+
+/// Joint friction of eq. 31, stated as torques at the joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionParams {
+    /// Kinetic (Coulomb) friction torque, `f_k d_i`.
+    pub kinetic_torque_nm: f64,
+    /// Static (breakaway) friction torque, `f_s d_i`.
+    pub static_torque_nm: f64,
+    /// Viscous friction coefficient at the joint, `k_v d_i^2`.
+    pub viscous_nm_s_per_rad: f64,
+}
+
+/// Motor + 100:1 harmonic drive under the PD + feedforward controller of eq. 32.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ElectricParams {
+    /// Actuator inertia at the output (Table 1: 0.90 kg m^2 = 9.0e-5 x 100^2).
+    pub actuator_inertia_kg_m2: f64,
+    /// Friction (Table 2 at 0.7 m: f_k = f_s = 4.9 N, k_v = 0.69 N s/m).
+    pub friction: FrictionParams,
+    /// Desired closed-loop bandwidth `f_bw` of eq. 33 (Table 2: 19.4 Hz).
+    pub bandwidth_hz: f64,
+    /// Desired damping ratio `zeta` of eqs. 33, 35 (section VII: 0.7).
+    pub damping_ratio: f64,
+    /// Largest controller torque (Table 1: 39.5 N m; 56.4 N at 0.7 m).
+    pub max_torque_nm: f64,
+}
+
+impl Default for ElectricParams {
+    fn default() -> Self {
+        ElectricParams {
+            actuator_inertia_kg_m2: 0.90,
+            friction: FrictionParams {
+                // 4.9 N x 0.7 m, 4.9 N x 0.7 m, 0.69 N s/m x (0.7 m)^2 (Table 2).
+                kinetic_torque_nm: 3.43,
+                static_torque_nm: 3.43,
+                viscous_nm_s_per_rad: 0.3381,
+            },
+            bandwidth_hz: 19.4,
+            damping_ratio: 0.7,
+            max_torque_nm: 39.5,
+        }
+    }
+}
+
+/// Which air stiffness `K_air` the pneumatic and hybrid models use (eqs. 45-49).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AirStiffnessModel {
+    /// The Table 2 value (`pneumatic.air.table_stiffness_n_per_m`, 490 N/m), used as given
+    /// whatever the contact distance. Reproduces the paper's simulations.
+    #[default]
+    PaperTable,
+    /// Eq. 49 as printed, `P_mid A_g^2 r_p (V1 + V2) / (d_i V1 V2)`, with the absolute mid
+    /// pressure `(P_0 + P_s)/2`: 657 N/m at 90 deg and 0.7 m. It divides the piston-group
+    /// force (not the force at the impact point) by the impact-point displacement.
+    Eq49Printed,
+    /// A derivation consistent at the impact point: the chamber force mapped to the impact
+    /// point (`x r_p/d_i`) and the gas compressed with the polytropic index `n`:
+    /// `n P_mid A_g^2 r_p^2 (V1 + V2) / (d_i^2 V1 V2)` (41 N/m at 90 deg, 0.7 m, n = 1.4).
+    ImpactPoint,
+    /// `pneumatic.air.given_stiffness_n_per_m`, as given.
+    Given,
+}
+
+impl AirStiffnessModel {
+    /// The kebab-case name used in files and printed with every result.
+    pub fn name(self) -> &'static str {
+        match self {
+            AirStiffnessModel::PaperTable => "paper-table",
+            AirStiffnessModel::Eq49Printed => "eq49-printed",
+            AirStiffnessModel::ImpactPoint => "impact-point",
+            AirStiffnessModel::Given => "given",
+        }
+    }
+}
+
+/// The chamber-group data the air stiffness is derived from (Table 3) and the variant used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AirParams {
+    /// Which `K_air` to use.
+    pub model: AirStiffnessModel,
+    /// The Table 2 value, 490 N/m.
+    pub table_stiffness_n_per_m: f64,
+    /// Used with `model = "given"`.
+    pub given_stiffness_n_per_m: Option<f64>,
+    /// Area of each chamber group `A_g = 4 A_p - 2 A_r` (Table 3: 0.0022 m^2).
+    pub chamber_area_m2: f64,
+    /// Pinion pitch radius `r_p` (Table 3: 0.0315 m).
+    pub pinion_radius_m: f64,
+    /// CG1 volume at theta = 0, `V_01` (Table 3: 1.50e-4 m^3).
+    pub cg1_volume_at_zero_m3: f64,
+    /// CG2 volume at theta = 0, `V_02` (Table 3: 3.65e-4 m^3).
+    pub cg2_volume_at_zero_m3: f64,
+    /// Supply pressure, absolute (Table 3: 675 kPa).
+    pub supply_pressure_pa: f64,
+    /// Atmospheric pressure, absolute (101.325 kPa).
+    pub atmospheric_pressure_pa: f64,
+    /// Arm angle at impact (section VII: 90 deg), which sets V1 and V2 through eq. 7.
+    pub arm_angle_deg: f64,
+    /// Polytropic index of the compression for `impact-point` (1.4: adiabatic, as eq. 6;
+    /// 1.0 would be the isothermal law that eqs. 46-47 use).
+    pub polytropic_index: f64,
+}
+
+impl Default for AirParams {
+    fn default() -> Self {
+        AirParams {
+            model: AirStiffnessModel::PaperTable,
+            table_stiffness_n_per_m: 490.0,
+            given_stiffness_n_per_m: None,
+            chamber_area_m2: 0.0022,
+            pinion_radius_m: 0.0315,
+            cg1_volume_at_zero_m3: 1.50e-4,
+            cg2_volume_at_zero_m3: 3.65e-4,
+            supply_pressure_pa: 675e3,
+            atmospheric_pressure_pa: 101_325.0,
+            arm_angle_deg: 90.0,
+            polytropic_index: 1.4,
+        }
+    }
+}
+
+/// The pneumatic actuator under the model-based position controller of eq. 12, reduced to
+/// the contact point as eq. 36, with the force delay of eq. 37.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PneumaticParams {
+    /// Actuator inertia at the output (Table 2 note: 0.018 kg m^2, motor included).
+    pub actuator_inertia_kg_m2: f64,
+    /// Equivalent mass of the pistons and rods `M_p` at the contact point (Table 2:
+    /// 0.052 kg, used as given: it does not scale with `d_i`; see `paper-notes.md`).
+    pub piston_equivalent_mass_kg: f64,
+    /// Friction (Table 2 at 0.7 m: f_k = f_s = 0.33 N, k_v = 0.047 N s/m).
+    pub friction: FrictionParams,
+    /// Position gain `K_P` (Table 4: 500 N m/rad).
+    pub position_gain_nm_per_rad: f64,
+    /// Derivative gain `K_D` (Table 4: 6 N m s/rad).
+    pub derivative_gain_nm_s_per_rad: f64,
+    /// Friction compensation `tau_f*` while moving forward (eq. 13 with theta_d' > 0:
+    /// `tau_f^+` = 0.2 N m, Table 3).
+    pub friction_compensation_torque_nm: f64,
+    /// Force delay `t_d` of eq. 37 (Table 2: 5 ms). Must be a multiple of `dt_s`.
+    pub force_delay_s: f64,
+    /// Largest pneumatic torque. Unset: the physical limit `A_g r_p (P_s - P_0)` (39.8 N m,
+    /// 56.8 N at 0.7 m), which the paper's model does not state but the hardware imposes.
+    pub max_torque_nm: Option<f64>,
+    /// Air stiffness.
+    pub air: AirParams,
+}
+
+impl Default for PneumaticParams {
+    fn default() -> Self {
+        PneumaticParams {
+            actuator_inertia_kg_m2: 0.018,
+            piston_equivalent_mass_kg: 0.052,
+            friction: FrictionParams {
+                // 0.33 N x 0.7 m, 0.33 N x 0.7 m, 0.047 N s/m x (0.7 m)^2 (Table 2).
+                kinetic_torque_nm: 0.231,
+                static_torque_nm: 0.231,
+                viscous_nm_s_per_rad: 0.02303,
+            },
+            position_gain_nm_per_rad: 500.0,
+            derivative_gain_nm_s_per_rad: 6.0,
+            friction_compensation_torque_nm: 0.2,
+            force_delay_s: 0.005,
+            max_torque_nm: None,
+            air: AirParams::default(),
+        }
+    }
+}
+
+/// The hybrid's motor: PD of eq. 17 reduced to the contact point as eq. 38, saturated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HybridParams {
+    /// Motor position gain `K_P,m` (Table 4: 700 N m/rad).
+    pub motor_position_gain_nm_per_rad: f64,
+    /// Motor derivative gain `K_D,m` (Table 4: 5 N m s/rad).
+    pub motor_derivative_gain_nm_s_per_rad: f64,
+    /// Motor peak torque (SM3430D: 3.25 N m, 4.64 N at 0.7 m).
+    pub motor_peak_torque_nm: f64,
+}
+
+impl Default for HybridParams {
+    fn default() -> Self {
+        HybridParams {
+            motor_position_gain_nm_per_rad: 700.0,
+            motor_derivative_gain_nm_s_per_rad: 5.0,
+            motor_peak_torque_nm: 3.25,
+        }
+    }
+}
+
+impl FrictionParams {
+    fn validate(&self, prefix: &str) -> Result<(), ImpactError> {
+        non_negative(
+            &format!("{prefix}.kinetic_torque_nm"),
+            self.kinetic_torque_nm,
+        )?;
+        non_negative(&format!("{prefix}.static_torque_nm"), self.static_torque_nm)?;
+        non_negative(
+            &format!("{prefix}.viscous_nm_s_per_rad"),
+            self.viscous_nm_s_per_rad,
+        )
+    }
+}
+
+impl ImpactParams {
+    /// The paper's parameter set (Tables 2-4); the same as `Default`.
+    pub fn paper() -> Self {
+        Self::default()
+    }
+
+    /// Checks every number. The first problem found is returned, naming the field.
+    pub fn validate(&self) -> Result<(), ImpactError> {
+        let s = &self.simulation;
+        non_negative("simulation.speed_m_per_s", s.speed_m_per_s)?;
+        within("simulation.speed_m_per_s", s.speed_m_per_s, 0.0, 10.0)?;
+        positive("simulation.contact_distance_m", s.contact_distance_m)?;
+        within(
+            "simulation.contact_distance_m",
+            s.contact_distance_m,
+            1e-3,
+            10.0,
+        )?;
+        positive("simulation.window_s", s.window_s)?;
+        within("simulation.window_s", s.window_s, 1e-6, 60.0)?;
+        positive("simulation.dt_s", s.dt_s)?;
+        positive("simulation.controller_period_s", s.controller_period_s)?;
+        if s.dt_s > s.controller_period_s {
+            return Err(ImpactError::invalid(
+                "simulation.dt_s",
+                s.dt_s,
+                &format!(
+                    "at most simulation.controller_period_s = {} s",
+                    s.controller_period_s
+                ),
+            ));
+        }
+        whole_multiple(
+            "simulation.controller_period_s",
+            s.controller_period_s,
+            s.dt_s,
+        )?;
+        if s.window_s < s.dt_s {
+            return Err(ImpactError::invalid(
+                "simulation.window_s",
+                s.window_s,
+                &format!("at least simulation.dt_s = {} s", s.dt_s),
+            ));
+        }
+        if s.window_s / s.dt_s > 1e9 {
+            return Err(ImpactError::invalid(
+                "simulation.window_s",
+                s.window_s,
+                "at most 1e9 integration steps (window_s / dt_s)",
+            ));
+        }
+        non_negative(
+            "simulation.zero_velocity_band_m_per_s",
+            s.zero_velocity_band_m_per_s,
+        )?;
+
+        positive(
+            "contact.cover_stiffness_n_per_m",
+            self.contact.cover_stiffness_n_per_m,
+        )?;
+        positive(
+            "contact.head_stiffness_n_per_m",
+            self.contact.head_stiffness_n_per_m,
+        )?;
+        non_negative("link.inertia_kg_m2", self.link.inertia_kg_m2)?;
+        non_negative("payload.mass_kg", self.payload.mass_kg)?;
+        non_negative("payload.distance_m", self.payload.distance_m)?;
+
+        let e = &self.electric;
+        positive("electric.actuator_inertia_kg_m2", e.actuator_inertia_kg_m2)?;
+        e.friction.validate("electric.friction")?;
+        positive("electric.bandwidth_hz", e.bandwidth_hz)?;
+        positive("electric.damping_ratio", e.damping_ratio)?;
+        within("electric.damping_ratio", e.damping_ratio, 1e-3, 10.0)?;
+        positive("electric.max_torque_nm", e.max_torque_nm)?;
+
+        let p = &self.pneumatic;
+        positive("pneumatic.actuator_inertia_kg_m2", p.actuator_inertia_kg_m2)?;
+        positive(
+            "pneumatic.piston_equivalent_mass_kg",
+            p.piston_equivalent_mass_kg,
+        )?;
+        p.friction.validate("pneumatic.friction")?;
+        non_negative(
+            "pneumatic.position_gain_nm_per_rad",
+            p.position_gain_nm_per_rad,
+        )?;
+        non_negative(
+            "pneumatic.derivative_gain_nm_s_per_rad",
+            p.derivative_gain_nm_s_per_rad,
+        )?;
+        if !p.friction_compensation_torque_nm.is_finite() {
+            return Err(ImpactError::invalid(
+                "pneumatic.friction_compensation_torque_nm",
+                p.friction_compensation_torque_nm,
+                "a finite number",
+            ));
+        }
+        non_negative("pneumatic.force_delay_s", p.force_delay_s)?;
+        whole_multiple("pneumatic.force_delay_s", p.force_delay_s, s.dt_s)?;
+        if let Some(t) = p.max_torque_nm {
+            positive("pneumatic.max_torque_nm", t)?;
+        }
+        let a = &p.air;
+        positive(
+            "pneumatic.air.table_stiffness_n_per_m",
+            a.table_stiffness_n_per_m,
+        )?;
+        if let Some(k) = a.given_stiffness_n_per_m {
+            positive("pneumatic.air.given_stiffness_n_per_m", k)?;
+        } else if a.model == AirStiffnessModel::Given {
+            return Err(ImpactError::invalid(
+                "pneumatic.air.given_stiffness_n_per_m",
+                "unset",
+                "a finite number > 0 when pneumatic.air.model = \"given\"",
+            ));
+        }
+        positive("pneumatic.air.chamber_area_m2", a.chamber_area_m2)?;
+        positive("pneumatic.air.pinion_radius_m", a.pinion_radius_m)?;
+        positive(
+            "pneumatic.air.cg1_volume_at_zero_m3",
+            a.cg1_volume_at_zero_m3,
+        )?;
+        positive(
+            "pneumatic.air.cg2_volume_at_zero_m3",
+            a.cg2_volume_at_zero_m3,
+        )?;
+        positive(
+            "pneumatic.air.atmospheric_pressure_pa",
+            a.atmospheric_pressure_pa,
+        )?;
+        positive("pneumatic.air.supply_pressure_pa", a.supply_pressure_pa)?;
+        if a.supply_pressure_pa <= a.atmospheric_pressure_pa {
+            return Err(ImpactError::invalid(
+                "pneumatic.air.supply_pressure_pa",
+                a.supply_pressure_pa,
+                &format!(
+                    "above pneumatic.air.atmospheric_pressure_pa = {} Pa (absolute)",
+                    a.atmospheric_pressure_pa
+                ),
+            ));
+        }
+        within(
+            "pneumatic.air.arm_angle_deg",
+            a.arm_angle_deg,
+            -360.0,
+            360.0,
+        )?;
+        within(
+            "pneumatic.air.polytropic_index",
+            a.polytropic_index,
+            1.0,
+            1.67,
+        )?;
+        let (v1, v2) = crate::air::chamber_volumes_m3(a);
+        if v1 <= 0.0 || v2 <= 0.0 {
+            return Err(ImpactError::invalid(
+                "pneumatic.air.arm_angle_deg",
+                a.arm_angle_deg,
+                &format!(
+                    "an angle at which both chamber volumes of eq. 7 are positive (here V1 = {v1:.3e} m^3, V2 = {v2:.3e} m^3)"
+                ),
+            ));
+        }
+
+        let h = &self.hybrid;
+        non_negative(
+            "hybrid.motor_position_gain_nm_per_rad",
+            h.motor_position_gain_nm_per_rad,
+        )?;
+        non_negative(
+            "hybrid.motor_derivative_gain_nm_s_per_rad",
+            h.motor_derivative_gain_nm_s_per_rad,
+        )?;
+        positive("hybrid.motor_peak_torque_nm", h.motor_peak_torque_nm)?;
+        Ok(())
+    }
+}
+
+/// `value` must be a whole multiple of `step` (to 1e-6 of a step).
+fn whole_multiple(field: &str, value: f64, step: f64) -> Result<(), ImpactError> {
+    let ratio = value / step;
+    if (ratio - ratio.round()).abs() > 1e-6 {
+        return Err(ImpactError::invalid(
+            field,
+            value,
+            &format!("a whole multiple of simulation.dt_s = {step} s"),
+        ));
+    }
+    Ok(())
+}

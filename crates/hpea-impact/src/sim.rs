@@ -1,0 +1,498 @@
+//! Time integration of the constrained head impact (section VII).
+//!
+//! # Scheme
+//! Velocity Verlet (the velocity form of Stormer-Verlet) at the step `dt`:
+//!
+//! ```text
+//! x_{n+1} = x_n + v_n dt + a_n dt^2 / 2
+//! v*      = v_n + a_n dt                       (predictor, for velocity-dependent forces)
+//! a_{n+1} = a(x_{n+1}, v*, held controller outputs)
+//! v_{n+1} = v_n + (a_n + a_{n+1}) dt / 2
+//! ```
+//!
+//! With friction and controllers off the force is conservative and the scheme is the
+//! symplectic Stormer-Verlet method (second order, bounded energy error). Friction (eq. 31)
+//! and the derivative terms of the controllers only enter through sampled or predicted
+//! velocities, so the scheme stays explicit.
+//!
+//! # Controllers
+//! The controllers are sampled every `T_s` (a whole number of steps) with the state at the
+//! sample instant and held in between (zero-order hold). The pneumatic force is the
+//! commanded force delayed by `t_d` (eq. 37): the force delivered at `t` is the sample
+//! commanded at `t - t_d`; before `t_d` has passed it is the force commanded in the initial
+//! state. Outputs are clipped to the actuator limits.
+//!
+//! # Contact
+//! `x_r` is the arm's position at the contact point relative to the undeformed head surface,
+//! positive into the head. The contact force is `F_i = K_hc x_r` for `x_r > 0`, else 0
+//! (eqs. 40-41); the skull deflection is `F_i/K_h` and the cover deflection `F_i/K_c`.
+//! `t = 0` is contact onset (`x_r = 0`, every body moving at the approach speed).
+
+use serde::Serialize;
+
+use crate::error::ImpactError;
+use crate::model::{Actuator, ContactPointModel};
+use crate::params::{AirStiffnessModel, ImpactParams, InitialState};
+
+/// What to record besides the summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Record the time trace.
+    pub record_trace: bool,
+    /// Keep at most this many trace rows (the trace is decimated evenly); 0 means every step.
+    pub max_trace_rows: usize,
+}
+
+/// The time trace of one run. Every column has one row per recorded instant. SI units.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Trace {
+    /// Time since contact onset.
+    pub time_s: Vec<f64>,
+    /// Desired position `x_d` at the contact point.
+    pub desired_position_m: Vec<f64>,
+    /// Arm position `x_r` at the contact point (positive into the head).
+    pub arm_position_m: Vec<f64>,
+    /// Arm velocity.
+    pub arm_velocity_m_per_s: Vec<f64>,
+    /// Piston position `x_p` (pneumatic and hybrid; empty for electric).
+    pub piston_position_m: Vec<f64>,
+    /// Contact force `F_i`.
+    pub impact_force_n: Vec<f64>,
+    /// The main actuator's force acting now: `F_e` (electric) or the delivered `F_p`.
+    pub actuator_force_n: Vec<f64>,
+    /// The hybrid's motor force `F'_e` (zero otherwise).
+    pub motor_force_n: Vec<f64>,
+    /// Friction force `F_f` of eq. 31.
+    pub friction_force_n: Vec<f64>,
+}
+
+/// The summary of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpactResult {
+    /// Actuator.
+    pub actuator: Actuator,
+    /// Approach speed at the contact point.
+    pub speed_m_per_s: f64,
+    /// `d_i`.
+    pub contact_distance_m: f64,
+    /// Observation window after contact onset.
+    pub window_s: f64,
+    /// Integration step.
+    pub dt_s: f64,
+    /// Controller period.
+    pub controller_period_s: f64,
+    /// Largest contact force in the window.
+    pub peak_force_n: f64,
+    /// When it occurred.
+    pub time_of_peak_s: f64,
+    /// Largest contact force before the first loss of contact (the whole window when
+    /// contact is kept).
+    pub first_contact_peak_force_n: f64,
+    /// When it occurred.
+    pub time_of_first_contact_peak_s: f64,
+    /// Largest skull deflection, `max F_i / K_h`.
+    pub max_skull_deflection_m: f64,
+    /// Largest cover deflection, `max F_i / K_c`.
+    pub max_cover_deflection_m: f64,
+    /// Whether contact was ever made (not with zero speed from zero error).
+    pub contact_made: bool,
+    /// Whether contact was lost after it was made.
+    pub contact_lost: bool,
+    /// Time of the first loss of contact (linear interpolation between steps).
+    pub contact_lost_time_s: Option<f64>,
+    /// Number of separate contacts in the window.
+    pub contact_count: u32,
+    /// Contact force at the end of the window.
+    pub final_force_n: f64,
+    /// True when the peak falls within the last controller period of the window: the force
+    /// was still rising when observation stopped, so the peak is a lower bound.
+    pub peak_at_window_end: bool,
+    /// True when the main actuator's (or the hybrid's motor) force hit its limit.
+    pub actuator_saturated: bool,
+    /// `K_air` used (pneumatic and hybrid).
+    pub air_stiffness_n_per_m: Option<f64>,
+    /// Which variant produced it.
+    pub air_stiffness_model: Option<AirStiffnessModel>,
+    /// The contact-point model the run used (Table 2 quantities).
+    pub model: ContactPointModel,
+    /// The time trace, when asked for.
+    pub trace: Option<Trace>,
+}
+
+/// Held controller outputs and the parameters the force law needs, reduced to numbers.
+struct Forces {
+    actuator: Actuator,
+    k_hc: f64,
+    m_arm: f64,
+    m_piston: f64,
+    k_air: f64,
+    f_k: f64,
+    f_s: f64,
+    k_v: f64,
+    band: f64,
+}
+
+/// Accelerations and the forces behind them.
+#[derive(Clone, Copy, Default)]
+struct Eval {
+    a_r: f64,
+    a_p: f64,
+    f_i: f64,
+    f_f: f64,
+}
+
+impl Forces {
+    /// Karnopp friction (eq. 31). `f_drive = F_cont - F_i` is the net force on the arm
+    /// other than friction. Inside the zero-velocity band the joint sticks while the net
+    /// force stays below `f_s`: friction then cancels it exactly.
+    #[inline(always)]
+    fn friction(&self, v: f64, f_drive: f64) -> f64 {
+        if v.abs() > self.band {
+            self.f_k * v.signum() + self.k_v * v
+        } else if f_drive.abs() < self.f_s {
+            f_drive
+        } else {
+            self.f_s * f_drive.signum()
+        }
+    }
+
+    /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
+    /// hybrid motor force.
+    #[inline(always)]
+    fn eval(&self, x_r: f64, v_r: f64, x_p: f64, f_act: f64, f_m: f64) -> Eval {
+        let f_i = if x_r > 0.0 { self.k_hc * x_r } else { 0.0 };
+        match self.actuator {
+            Actuator::Electric => {
+                let f_f = self.friction(v_r, f_act - f_i);
+                Eval {
+                    a_r: (f_act - f_f - f_i) / self.m_arm,
+                    a_p: 0.0,
+                    f_i,
+                    f_f,
+                }
+            }
+            Actuator::Pneumatic | Actuator::Hybrid => {
+                let f_spring = self.k_air * (x_p - x_r);
+                let f_cont = f_spring + f_m;
+                let f_f = self.friction(v_r, f_cont - f_i);
+                Eval {
+                    a_r: (f_cont - f_f - f_i) / self.m_arm,
+                    a_p: (f_act - f_spring) / self.m_piston,
+                    f_i,
+                    f_f,
+                }
+            }
+        }
+    }
+}
+
+/// The controller laws at the contact point, eqs. 32, 36 and 38 (with `x_d'' = 0`: the
+/// desired trajectory moves at constant speed into the head).
+struct Controller {
+    on: bool,
+    kp: f64,
+    kd: f64,
+    feedforward: f64,
+    limit: f64,
+    kpm: f64,
+    kdm: f64,
+    motor_limit: f64,
+}
+
+impl Controller {
+    /// Main actuator command: `F_e` (eq. 32) or `F_p,d` (eq. 36), clipped; and whether the
+    /// clip was active.
+    #[inline(always)]
+    fn main(&self, e: f64, de: f64) -> (f64, bool) {
+        if !self.on {
+            return (0.0, false);
+        }
+        clip(self.feedforward - self.kp * e - self.kd * de, self.limit)
+    }
+
+    /// Hybrid motor command `F'_e` (eq. 38), clipped.
+    #[inline(always)]
+    fn motor(&self, e: f64, de: f64) -> (f64, bool) {
+        if !self.on {
+            return (0.0, false);
+        }
+        clip(-self.kpm * e - self.kdm * de, self.motor_limit)
+    }
+}
+
+#[inline(always)]
+fn clip(f: f64, limit: f64) -> (f64, bool) {
+    if f > limit {
+        (limit, true)
+    } else if f < -limit {
+        (-limit, true)
+    } else {
+        (f, false)
+    }
+}
+
+/// Runs one constrained head impact for `actuator` with `params`.
+///
+/// # Errors
+/// [`ImpactError::InvalidParameter`] for a parameter out of range, and
+/// [`ImpactError::NonFinite`] if the integration blows up.
+pub fn simulate(
+    params: &ImpactParams,
+    actuator: Actuator,
+    options: RunOptions,
+) -> Result<ImpactResult, ImpactError> {
+    let model = ContactPointModel::new(params, actuator)?;
+    let sim = &params.simulation;
+    let dt = sim.dt_s;
+    let v0 = sim.speed_m_per_s;
+    let steps_per_sample = (sim.controller_period_s / dt).round() as u64;
+    let delay_steps = model
+        .force_delay_s
+        .map_or(0, |t_d| (t_d / dt).round() as u64);
+    let n_steps = (sim.window_s / dt - 1e-9).ceil().max(1.0) as u64;
+    let window_s = n_steps as f64 * dt;
+
+    let forces = Forces {
+        actuator,
+        k_hc: model.head_cover_stiffness_n_per_m,
+        m_arm: model.arm_mass_kg,
+        m_piston: model.piston_mass_kg.unwrap_or(1.0),
+        k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
+        f_k: model.kinetic_friction_n,
+        f_s: model.static_friction_n,
+        k_v: model.viscous_friction_n_s_per_m,
+        band: sim.zero_velocity_band_m_per_s,
+    };
+    let ctrl = Controller {
+        on: sim.controllers_enabled,
+        kp: model.position_gain_n_per_m,
+        kd: model.derivative_gain_n_s_per_m,
+        feedforward: model.friction_compensation_n,
+        limit: model.actuator_force_limit_n,
+        kpm: model.motor_position_gain_n_per_m,
+        kdm: model.motor_derivative_gain_n_s_per_m,
+        motor_limit: model.motor_force_limit_n.unwrap_or(0.0),
+    };
+
+    // Initial tracking error e0 = x_r - x_d at contact onset.
+    let e0 = match sim.initial_state {
+        InitialState::ZeroError => 0.0,
+        InitialState::SteadyLag if ctrl.on => {
+            // The proportional terms balance kinetic + viscous friction less feedforward.
+            let resist = if v0 > sim.zero_velocity_band_m_per_s {
+                forces.f_k + forces.k_v * v0
+            } else {
+                0.0
+            };
+            let gain = ctrl.kp + ctrl.kpm;
+            if gain > 0.0 {
+                -(resist - ctrl.feedforward) / gain
+            } else {
+                0.0
+            }
+        }
+        InitialState::SteadyLag => 0.0,
+    };
+    let x_d0 = -e0;
+
+    // State.
+    let mut x_r = 0.0_f64;
+    let mut v_r = v0;
+    let (pre_force, _) = ctrl.main(e0, 0.0);
+    let mut x_p = if actuator.is_pneumatic() {
+        // Air spring pre-loaded by the force the actuator delivers before contact.
+        x_r + pre_force / forces.k_air
+    } else {
+        0.0
+    };
+    let mut v_p = v0;
+
+    let n_samples = (n_steps / steps_per_sample + 2) as usize;
+    let mut history: Vec<f64> = Vec::with_capacity(if actuator.is_pneumatic() {
+        n_samples
+    } else {
+        0
+    });
+    let mut f_act = pre_force; // held F_e, or delivered F_p
+    let mut f_m = 0.0; // held hybrid motor force
+    let mut saturated = false;
+
+    let mut ev = forces.eval(x_r, v_r, x_p, f_act, f_m);
+
+    // Observables.
+    let mut peak = 0.0_f64;
+    let mut t_peak = 0.0_f64;
+    let mut first_peak = 0.0_f64;
+    let mut t_first_peak = 0.0_f64;
+    let mut contact_made = false;
+    let mut in_contact = false;
+    let mut lost_time: Option<f64> = None;
+    let mut contacts = 0_u32;
+
+    let stride = if options.max_trace_rows > 0 {
+        ((n_steps as usize + 1).div_ceil(options.max_trace_rows)).max(1) as u64
+    } else {
+        1
+    };
+    let mut trace = options.record_trace.then(|| {
+        let rows = (n_steps / stride + 2) as usize;
+        Trace {
+            time_s: Vec::with_capacity(rows),
+            desired_position_m: Vec::with_capacity(rows),
+            arm_position_m: Vec::with_capacity(rows),
+            arm_velocity_m_per_s: Vec::with_capacity(rows),
+            piston_position_m: Vec::with_capacity(if actuator.is_pneumatic() { rows } else { 0 }),
+            impact_force_n: Vec::with_capacity(rows),
+            actuator_force_n: Vec::with_capacity(rows),
+            motor_force_n: Vec::with_capacity(rows),
+            friction_force_n: Vec::with_capacity(rows),
+        }
+    });
+    let record = |trace: &mut Option<Trace>, t: f64, x_r, v_r, x_p, ev: &Eval, f_act, f_m| {
+        if let Some(tr) = trace.as_mut() {
+            tr.time_s.push(t);
+            tr.desired_position_m.push(x_d0 + v0 * t);
+            tr.arm_position_m.push(x_r);
+            tr.arm_velocity_m_per_s.push(v_r);
+            if actuator.is_pneumatic() {
+                tr.piston_position_m.push(x_p);
+            }
+            tr.impact_force_n.push(ev.f_i);
+            tr.actuator_force_n.push(f_act);
+            tr.motor_force_n.push(f_m);
+            tr.friction_force_n.push(ev.f_f);
+        }
+    };
+    record(&mut trace, 0.0, x_r, v_r, x_p, &ev, f_act, f_m);
+
+    let half_dt2 = 0.5 * dt * dt;
+    for n in 0..n_steps {
+        let t = n as f64 * dt;
+        let mut changed = false;
+        if n % steps_per_sample == 0 {
+            let e = x_r - (x_d0 + v0 * t);
+            let de = v_r - v0;
+            let (cmd, sat) = ctrl.main(e, de);
+            saturated |= sat;
+            match actuator {
+                Actuator::Electric => f_act = cmd,
+                Actuator::Pneumatic | Actuator::Hybrid => history.push(cmd),
+            }
+            if actuator == Actuator::Hybrid {
+                let (m, sat_m) = ctrl.motor(e, de);
+                saturated |= sat_m;
+                f_m = m;
+            }
+            changed = true;
+            if !(x_r.is_finite() && v_r.is_finite() && x_p.is_finite() && v_p.is_finite()) {
+                let (variable, value) = [("x_r", x_r), ("x_r'", v_r), ("x_p", x_p), ("x_p'", v_p)]
+                    .into_iter()
+                    .find(|(_, v)| !v.is_finite())
+                    .unwrap_or(("state", f64::NAN));
+                return Err(ImpactError::NonFinite {
+                    actuator,
+                    time_s: t,
+                    variable,
+                    value,
+                });
+            }
+        }
+        if actuator.is_pneumatic() && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0
+        {
+            let k = ((n - delay_steps) / steps_per_sample) as usize;
+            if let Some(&f) = history.get(k) {
+                f_act = f;
+                changed = true;
+            }
+        }
+        if changed {
+            ev = forces.eval(x_r, v_r, x_p, f_act, f_m);
+        }
+
+        // Velocity Verlet.
+        let x_r_prev = x_r;
+        x_r += v_r * dt + ev.a_r * half_dt2;
+        x_p += v_p * dt + ev.a_p * half_dt2;
+        let v_r_pred = v_r + ev.a_r * dt;
+        let next = forces.eval(x_r, v_r_pred, x_p, f_act, f_m);
+        v_r += 0.5 * (ev.a_r + next.a_r) * dt;
+        v_p += 0.5 * (ev.a_p + next.a_p) * dt;
+        ev = next;
+
+        let t_next = t + dt;
+        let f_i = ev.f_i;
+        if x_r > 0.0 {
+            if !in_contact {
+                in_contact = true;
+                contact_made = true;
+                contacts += 1;
+            }
+            if f_i > peak {
+                peak = f_i;
+                t_peak = t_next;
+            }
+            if lost_time.is_none() && f_i > first_peak {
+                first_peak = f_i;
+                t_first_peak = t_next;
+            }
+        } else if in_contact {
+            in_contact = false;
+            if lost_time.is_none() {
+                lost_time = Some(t + dt * x_r_prev / (x_r_prev - x_r));
+            }
+        }
+        if trace.is_some() && ((n + 1) % stride == 0 || n + 1 == n_steps) {
+            record(&mut trace, t_next, x_r, v_r, x_p, &ev, f_act, f_m);
+        }
+    }
+    for (variable, value) in [("x_r", x_r), ("x_r'", v_r), ("x_p", x_p), ("x_p'", v_p)] {
+        if !value.is_finite() {
+            return Err(ImpactError::NonFinite {
+                actuator,
+                time_s: window_s,
+                variable,
+                value,
+            });
+        }
+    }
+
+    let k_h = params.contact.head_stiffness_n_per_m;
+    let k_c = params.contact.cover_stiffness_n_per_m;
+    Ok(ImpactResult {
+        actuator,
+        speed_m_per_s: v0,
+        contact_distance_m: model.contact_distance_m,
+        window_s,
+        dt_s: dt,
+        controller_period_s: sim.controller_period_s,
+        peak_force_n: peak,
+        time_of_peak_s: t_peak,
+        first_contact_peak_force_n: first_peak,
+        time_of_first_contact_peak_s: t_first_peak,
+        max_skull_deflection_m: peak / k_h,
+        max_cover_deflection_m: peak / k_c,
+        contact_made,
+        contact_lost: lost_time.is_some(),
+        contact_lost_time_s: lost_time,
+        contact_count: contacts,
+        final_force_n: ev.f_i,
+        peak_at_window_end: peak > 0.0 && t_peak > window_s - sim.controller_period_s,
+        actuator_saturated: saturated,
+        air_stiffness_n_per_m: model.air_stiffness_n_per_m,
+        air_stiffness_model: model.air_stiffness_model,
+        model,
+        trace,
+    })
+}
+
+/// Runs every actuator in `actuators` with the same parameters.
+pub fn simulate_all(
+    params: &ImpactParams,
+    actuators: &[Actuator],
+    options: RunOptions,
+) -> Result<Vec<ImpactResult>, ImpactError> {
+    actuators
+        .iter()
+        .map(|&a| simulate(params, a, options))
+        .collect()
+}
