@@ -1,1 +1,313 @@
-fn main() {}
+//! `hpea`: constrained head-impact simulation for electric, pneumatic and hybrid
+//! pneumatic-electric actuators, checked against ISO/TS 15066.
+//!
+//! Exit status: 0 success; 1 a validation case outside its tolerance, or an output file that
+//! could not be written; 2 bad input (arguments, scenario file, parameter out of range) or a
+//! simulation that went non-finite. Bad input never yields a result.
+
+mod output;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use hpea_impact::{simulate, Actuator, AirStiffnessModel, ImpactResult, InitialState, RunOptions};
+use hpea_iso15066::{BodyRegion, ContactType};
+use hpea_scenario::{Assessment, Scenario};
+
+/// Directory the default run writes to.
+const DEFAULT_OUT_DIR: &str = "hpea-out";
+/// Rows kept per actuator in traces written to CSV and plots.
+const TRACE_ROWS: usize = 20_000;
+
+#[derive(Parser)]
+#[command(
+    name = "hpea",
+    version,
+    about = "Robot-head impact forces for electric, pneumatic and hybrid (HPEA) actuators, checked against ISO/TS 15066",
+    long_about = "Robot-head impact forces for electric, pneumatic and hybrid (HPEA) actuators, checked against ISO/TS 15066.\n\nWith no command: the paper's Fig. 7 comparison at 0.25 m/s (table on stdout, plot and traces under hpea-out/)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a constrained impact and check it against ISO/TS 15066.
+    Impact(ImpactArgs),
+    /// Run every reference case under validation/ and compare with its tolerance.
+    Validate {
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = ValidateFormat::Table)]
+        format: ValidateFormat,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ValidateFormat {
+    Table,
+    Json,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+    Csv,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ActuatorChoice {
+    Electric,
+    Pneumatic,
+    Hybrid,
+    All,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AirChoice {
+    PaperTable,
+    Eq49Printed,
+    ImpactPoint,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum InitialChoice {
+    ZeroError,
+    SteadyLag,
+}
+
+#[derive(Args)]
+struct ImpactArgs {
+    /// Scenario file (TOML). Without it, the paper's parameters are used.
+    scenario: Option<PathBuf>,
+    /// Actuator(s) to simulate [default: the scenario's list, all three for the paper].
+    #[arg(long, value_enum)]
+    actuator: Option<ActuatorChoice>,
+    /// Approach speed at the contact point, m/s.
+    #[arg(long, value_name = "M_PER_S", allow_negative_numbers = true)]
+    speed: Option<f64>,
+    /// Distance d_i from the joint axis to the contact point, m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    contact_distance: Option<f64>,
+    /// Payload mass, kg.
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    payload_kg: Option<f64>,
+    /// Distance of the payload from the joint axis, m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    payload_distance: Option<f64>,
+    /// How long after contact onset the run is observed, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    window: Option<f64>,
+    /// Integration step, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// Air stiffness variant of the pneumatic and hybrid models.
+    #[arg(long, value_enum)]
+    air_stiffness: Option<AirChoice>,
+    /// Initial state at contact onset.
+    #[arg(long, value_enum)]
+    initial_state: Option<InitialChoice>,
+    /// ISO/TS 15066 body region (kebab case, e.g. skull-and-forehead).
+    #[arg(long, value_name = "REGION")]
+    body_region: Option<String>,
+    /// ISO/TS 15066 contact type: quasi-static or transient.
+    #[arg(long, value_name = "TYPE")]
+    contact_type: Option<String>,
+    /// Output format on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    format: Format,
+    /// Write the time traces to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    trace: Option<PathBuf>,
+    /// Write a Fig. 7-style plot (.svg or .png).
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
+    plot: Option<PathBuf>,
+}
+
+/// An error and the exit status it maps to.
+struct Failure {
+    message: String,
+    status: u8,
+}
+
+impl Failure {
+    fn input(message: impl std::fmt::Display) -> Self {
+        Failure {
+            message: message.to_string(),
+            status: 2,
+        }
+    }
+    fn output(message: impl std::fmt::Display) -> Self {
+        Failure {
+            message: message.to_string(),
+            status: 1,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => default_run(),
+        Some(Command::Impact(args)) => impact(&args),
+        Some(Command::Validate { format }) => validate(format),
+    };
+    match result {
+        Ok(code) => code,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}
+
+/// One actuator's run with its ISO/TS 15066 assessment.
+pub(crate) struct Evaluated {
+    pub result: ImpactResult,
+    pub assessment: Assessment,
+}
+
+fn run_scenario(
+    scenario: &Scenario,
+    actuators: &[Actuator],
+    traces: bool,
+) -> Result<Vec<Evaluated>, Failure> {
+    scenario.validated_params().map_err(Failure::input)?;
+    let options = RunOptions {
+        record_trace: traces,
+        max_trace_rows: TRACE_ROWS,
+    };
+    actuators
+        .iter()
+        .map(|&a| {
+            let result = simulate(&scenario.params, a, options).map_err(Failure::input)?;
+            let assessment = scenario.assess(&result).map_err(Failure::input)?;
+            Ok(Evaluated { result, assessment })
+        })
+        .collect()
+}
+
+fn default_run() -> Result<ExitCode, Failure> {
+    let scenario = Scenario::paper();
+    let runs = run_scenario(&scenario, &Actuator::ALL, true)?;
+    print!("{}", output::table(&scenario, &runs));
+    let out = Path::new(DEFAULT_OUT_DIR);
+    std::fs::create_dir_all(out)
+        .map_err(|e| Failure::output(format!("cannot create {}: {e}", out.display())))?;
+    let written = [
+        out.join("fig7.svg"),
+        out.join("fig7.png"),
+        out.join("trace.csv"),
+        out.join("results.json"),
+    ];
+    output::plot(&scenario, &runs, &written[0])?;
+    output::plot(&scenario, &runs, &written[1])?;
+    output::write_trace_csv(&runs, &written[2])?;
+    std::fs::write(&written[3], output::json(&scenario, &runs)? + "\n")
+        .map_err(|e| Failure::output(format!("cannot write {}: {e}", written[3].display())))?;
+    println!();
+    for w in &written {
+        println!("wrote {}", w.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn impact(args: &ImpactArgs) -> Result<ExitCode, Failure> {
+    let mut scenario = match &args.scenario {
+        Some(path) => Scenario::load(path).map_err(Failure::input)?,
+        None => Scenario::paper(),
+    };
+    apply_overrides(&mut scenario, args)?;
+    let actuators: Vec<Actuator> = match args.actuator {
+        None => scenario.meta.actuators.clone(),
+        Some(ActuatorChoice::All) => Actuator::ALL.to_vec(),
+        Some(ActuatorChoice::Electric) => vec![Actuator::Electric],
+        Some(ActuatorChoice::Pneumatic) => vec![Actuator::Pneumatic],
+        Some(ActuatorChoice::Hybrid) => vec![Actuator::Hybrid],
+    };
+    scenario.meta.actuators = actuators.clone();
+    let want_traces = args.trace.is_some() || args.plot.is_some();
+    let runs = run_scenario(&scenario, &actuators, want_traces)?;
+    match args.format {
+        Format::Table => print!("{}", output::table(&scenario, &runs)),
+        Format::Json => println!("{}", output::json(&scenario, &runs)?),
+        Format::Csv => print!("{}", output::csv_summary(&runs)?),
+    }
+    if let Some(path) = &args.trace {
+        output::write_trace_csv(&runs, path)?;
+        if args.format == Format::Table {
+            println!("wrote {}", path.display());
+        }
+    }
+    if let Some(path) = &args.plot {
+        output::plot(&scenario, &runs, path)?;
+        if args.format == Format::Table {
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn apply_overrides(scenario: &mut Scenario, args: &ImpactArgs) -> Result<(), Failure> {
+    let p = &mut scenario.params;
+    if let Some(v) = args.speed {
+        p.simulation.speed_m_per_s = v;
+    }
+    if let Some(v) = args.contact_distance {
+        p.simulation.contact_distance_m = v;
+    }
+    if let Some(v) = args.payload_kg {
+        p.payload.mass_kg = v;
+    }
+    if let Some(v) = args.payload_distance {
+        p.payload.distance_m = v;
+    }
+    if let Some(v) = args.window {
+        p.simulation.window_s = v;
+    }
+    if let Some(v) = args.dt {
+        p.simulation.dt_s = v;
+    }
+    if let Some(a) = args.air_stiffness {
+        p.pneumatic.air.model = match a {
+            AirChoice::PaperTable => AirStiffnessModel::PaperTable,
+            AirChoice::Eq49Printed => AirStiffnessModel::Eq49Printed,
+            AirChoice::ImpactPoint => AirStiffnessModel::ImpactPoint,
+        };
+    }
+    if let Some(i) = args.initial_state {
+        p.simulation.initial_state = match i {
+            InitialChoice::ZeroError => InitialState::ZeroError,
+            InitialChoice::SteadyLag => InitialState::SteadyLag,
+        };
+    }
+    if let Some(r) = &args.body_region {
+        scenario.check.body_region = r
+            .parse::<BodyRegion>()
+            .map_err(|e| Failure::input(format!("--body-region: {e}")))?;
+    }
+    if let Some(c) = &args.contact_type {
+        scenario.check.contact_type = c
+            .parse::<ContactType>()
+            .map_err(|e| Failure::input(format!("--contact-type: {e}")))?;
+    }
+    Ok(())
+}
+
+fn validate(format: ValidateFormat) -> Result<ExitCode, Failure> {
+    let outcomes = hpea_validation::run_all().map_err(Failure::output)?;
+    match format {
+        ValidateFormat::Table => print!("{}", output::validation_table(&outcomes)),
+        ValidateFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&outcomes).map_err(Failure::output)?
+        ),
+    }
+    Ok(if hpea_validation::all_passed(&outcomes) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

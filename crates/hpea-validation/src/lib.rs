@@ -1,1 +1,617 @@
-//! hpea-validation
+//! The validation runner: every case of `validation/cases.toml` (embedded at build time)
+//! computed from the models and compared with its reference value and tolerance.
+//!
+//! A case names a `check`, which says what is computed:
+//!
+//! | check | value |
+//! |---|---|
+//! | `peak-force` | peak contact force over the window (paper preset) |
+//! | `first-contact-peak-force` | peak before the first loss of contact |
+//! | `skull-deflection` | `max F_i / K_h` |
+//! | `contact-lost` | whether contact is lost (compared with `expected`) |
+//! | `peak-order` | `hybrid < pneumatic < electric` (compared with `expected`) |
+//! | `window-to-reach` | first time at which the running peak reaches `reference` |
+//! | `closed-form-peak` | simulated peak with friction and controllers off; reference `v sqrt(M_r K_hc)` |
+//! | `closed-form-duration` | first contact duration; reference `pi sqrt(M_r / K_hc)` |
+//! | `closed-form-energy` | largest relative energy error over the contact |
+//! | `dt-halving` | relative change of the peak when `dt` is halved |
+//! | `table2` | a contact-point quantity (`quantity = "actuator.field"`) |
+//! | `air-stiffness` | `eq49-printed` or `eq49-gauge` |
+//! | `annex-a-reduced-mass`, `annex-a-max-speed`, `annex-a-energy` | ISO/TS 15066 Annex A formulas with the region's table data and transient force limit |
+//!
+//! A case with `gate = false` is reported beside its reference but neither passes nor
+//! fails: the model is known to differ and `validation/README.md` says why.
+
+use std::fmt;
+
+use hpea_impact::air::{eq49_printed_n_per_m, mid_pressure_pa};
+use hpea_impact::params::FrictionParams;
+use hpea_impact::{simulate, Actuator, ContactPointModel, ImpactParams, RunOptions};
+use hpea_iso15066::{annex_a, force_limit_n, region_data, BodyRegion, ContactType};
+use serde::{Deserialize, Serialize};
+
+/// The cases file, embedded so that `hpea validate` works from any directory.
+pub const CASES_TOML: &str = include_str!("../../../validation/cases.toml");
+
+/// What a case computes.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Check {
+    /// Peak contact force over the window.
+    PeakForce,
+    /// Peak before the first loss of contact.
+    FirstContactPeakForce,
+    /// Largest skull deflection.
+    SkullDeflection,
+    /// Whether contact is lost.
+    ContactLost,
+    /// hybrid < pneumatic < electric.
+    PeakOrder,
+    /// Window at which the running peak reaches the reference.
+    WindowToReach,
+    /// Closed-form peak of the undamped impact.
+    ClosedFormPeak,
+    /// Closed-form contact duration.
+    ClosedFormDuration,
+    /// Energy conservation over the undamped contact.
+    ClosedFormEnergy,
+    /// Peak change when dt is halved.
+    DtHalving,
+    /// A Table 2 quantity.
+    Table2,
+    /// An air stiffness variant.
+    AirStiffness,
+    /// Annex A reduced mass.
+    AnnexAReducedMass,
+    /// Annex A maximum permissible speed.
+    AnnexAMaxSpeed,
+    /// Annex A transient energy limit.
+    AnnexAEnergy,
+}
+
+/// One reference case.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Unique id.
+    pub id: String,
+    /// What is compared.
+    pub description: String,
+    /// What is computed.
+    pub check: Check,
+    /// Actuator for simulation checks.
+    pub actuator: Option<Actuator>,
+    /// Reference number.
+    pub reference: Option<f64>,
+    /// Reference for boolean checks.
+    pub expected: Option<bool>,
+    /// Relative tolerance.
+    pub tolerance_rel: Option<f64>,
+    /// Absolute tolerance.
+    pub tolerance_abs: Option<f64>,
+    /// Unit of value and reference.
+    pub unit: String,
+    /// Where the reference comes from.
+    pub source: String,
+    /// Whether the case passes or fails (default) or is only reported.
+    #[serde(default = "yes")]
+    pub gate: bool,
+    /// For `table2` and `air-stiffness`.
+    pub quantity: Option<String>,
+    /// Observation window override.
+    pub window_s: Option<f64>,
+    /// For Annex A cases.
+    pub body_region: Option<BodyRegion>,
+    /// For Annex A cases.
+    pub robot_mass_kg: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CasesFile {
+    case: Vec<Case>,
+}
+
+/// Pass, fail, or reported only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "UPPERCASE")]
+pub enum Status {
+    /// Within tolerance.
+    Pass,
+    /// Outside tolerance, or could not be computed.
+    Fail,
+    /// Reported beside the reference, not gated.
+    Info,
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Status::Pass => "PASS",
+            Status::Fail => "FAIL",
+            Status::Info => "INFO",
+        })
+    }
+}
+
+/// The outcome of one case.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    /// Case id.
+    pub id: String,
+    /// Case description.
+    pub description: String,
+    /// Computed value (numbers; booleans as 0/1).
+    pub value: Option<f64>,
+    /// Reference value (numbers; booleans as 0/1).
+    pub reference: Option<f64>,
+    /// The tolerance in words.
+    pub tolerance: String,
+    /// Unit.
+    pub unit: String,
+    /// Pass, fail or info.
+    pub status: Status,
+    /// Extra facts: the window used, the relative difference, or the error.
+    pub detail: String,
+    /// Source of the reference.
+    pub source: String,
+}
+
+/// A broken cases file (a bug in the repository, not in user input).
+#[derive(Debug, thiserror::Error)]
+#[error("validation/cases.toml: {0}")]
+pub struct CasesError(String);
+
+/// Parses the embedded cases.
+pub fn cases() -> Result<Vec<Case>, CasesError> {
+    parse_cases(CASES_TOML)
+}
+
+/// Parses a cases file.
+pub fn parse_cases(text: &str) -> Result<Vec<Case>, CasesError> {
+    let file: CasesFile = toml::from_str(text).map_err(|e| CasesError(e.to_string()))?;
+    let mut ids = std::collections::BTreeSet::new();
+    for c in &file.case {
+        if !ids.insert(c.id.clone()) {
+            return Err(CasesError(format!("duplicate case id `{}`", c.id)));
+        }
+    }
+    Ok(file.case)
+}
+
+/// Runs every embedded case.
+pub fn run_all() -> Result<Vec<Outcome>, CasesError> {
+    Ok(cases()?.iter().map(run_case).collect())
+}
+
+/// Whether every gated case passed.
+pub fn all_passed(outcomes: &[Outcome]) -> bool {
+    outcomes.iter().all(|o| o.status != Status::Fail)
+}
+
+enum Value {
+    Number(f64, String),
+    Bool(bool, String),
+    /// A number whose reference is computed, not typed.
+    Against {
+        value: f64,
+        reference: f64,
+        detail: String,
+    },
+    /// A number reported without a comparable reference.
+    Reported(f64, String),
+}
+
+/// Runs one case. Never panics: a case that cannot be computed is a FAIL with the reason.
+pub fn run_case(case: &Case) -> Outcome {
+    let computed = compute(case);
+    let mut out = Outcome {
+        id: case.id.clone(),
+        description: case.description.clone(),
+        value: None,
+        reference: case.reference.or(case.expected.map(f64::from)),
+        tolerance: tolerance_text(case),
+        unit: case.unit.clone(),
+        status: Status::Fail,
+        detail: String::new(),
+        source: case.source.clone(),
+    };
+    match computed {
+        Err(e) => out.detail = format!("could not compute: {e}"),
+        Ok(Value::Bool(b, detail)) => {
+            out.value = Some(f64::from(b));
+            out.detail = detail;
+            out.status = match case.expected {
+                Some(expected) if expected == b => Status::Pass,
+                Some(_) => Status::Fail,
+                None => {
+                    out.detail = "case has no `expected`".into();
+                    Status::Fail
+                }
+            };
+        }
+        Ok(Value::Number(v, detail)) => {
+            out.value = Some(v);
+            out.detail = detail;
+            out.status = compare(case, v, case.reference, &mut out.detail);
+        }
+        Ok(Value::Against {
+            value,
+            reference,
+            detail,
+        }) => {
+            out.value = Some(value);
+            out.reference = Some(reference);
+            out.detail = detail;
+            out.status = compare(case, value, Some(reference), &mut out.detail);
+        }
+        Ok(Value::Reported(value, detail)) => {
+            out.value = Some(value);
+            out.reference = None;
+            out.detail = detail;
+            out.status = Status::Info;
+        }
+    }
+    // A reported case that was computed is INFO; one that could not be computed stays FAIL.
+    if !case.gate && out.value.is_some() {
+        out.status = Status::Info;
+    }
+    out
+}
+
+fn tolerance_text(case: &Case) -> String {
+    match (case.tolerance_abs, case.tolerance_rel) {
+        _ if !case.gate => "reported".into(),
+        (Some(a), Some(r)) => format!("±{a} or ±{}%", r * 100.0),
+        (Some(a), None) => format!("±{a}"),
+        (None, Some(r)) => format!("±{}%", r * 100.0),
+        (None, None) if case.expected.is_some() => "exact".into(),
+        (None, None) => "none".into(),
+    }
+}
+
+fn compare(case: &Case, value: f64, reference: Option<f64>, detail: &mut String) -> Status {
+    let Some(reference) = reference else {
+        detail.push_str("; case has no reference");
+        return Status::Fail;
+    };
+    if !value.is_finite() {
+        detail.push_str("; value is not finite");
+        return Status::Fail;
+    }
+    let diff = value - reference;
+    if reference != 0.0 {
+        let rel = diff / reference;
+        append(
+            detail,
+            &format!("difference {diff:+.4} ({:+.3}%)", rel * 100.0),
+        );
+    } else {
+        append(detail, &format!("difference {diff:+.3e}"));
+    }
+    if !case.gate {
+        return Status::Info;
+    }
+    let ok_abs = case.tolerance_abs.is_some_and(|a| diff.abs() <= a);
+    let ok_rel = case
+        .tolerance_rel
+        .is_some_and(|r| diff.abs() <= r * reference.abs());
+    if case.tolerance_abs.is_none() && case.tolerance_rel.is_none() {
+        append(detail, "case has no tolerance");
+        return Status::Fail;
+    }
+    if ok_abs || ok_rel {
+        Status::Pass
+    } else {
+        Status::Fail
+    }
+}
+
+fn append(detail: &mut String, text: &str) {
+    if !detail.is_empty() {
+        detail.push_str("; ");
+    }
+    detail.push_str(text);
+}
+
+fn paper_with_window(case: &Case) -> ImpactParams {
+    let mut p = ImpactParams::paper();
+    if let Some(w) = case.window_s {
+        p.simulation.window_s = w;
+    }
+    p
+}
+
+fn need_actuator(case: &Case) -> Result<Actuator, String> {
+    case.actuator
+        .ok_or_else(|| format!("case `{}` needs `actuator`", case.id))
+}
+
+/// The undamped, uncontrolled electric arm: a mass on the series spring `K_hc`.
+fn closed_form_params() -> ImpactParams {
+    let mut p = ImpactParams::paper();
+    p.simulation.controllers_enabled = false;
+    p.electric.friction = FrictionParams {
+        kinetic_torque_nm: 0.0,
+        static_torque_nm: 0.0,
+        viscous_nm_s_per_rad: 0.0,
+    };
+    p
+}
+
+fn compute(case: &Case) -> Result<Value, String> {
+    let err = |e: &dyn fmt::Display| e.to_string();
+    match case.check {
+        Check::PeakForce | Check::FirstContactPeakForce | Check::SkullDeflection => {
+            let a = need_actuator(case)?;
+            let p = paper_with_window(case);
+            let r = simulate(&p, a, RunOptions::default()).map_err(|e| err(&e))?;
+            let detail = format!(
+                "window {:.3} s, peak at {:.4} s, first-contact peak {:.2} N at {:.4} s",
+                r.window_s,
+                r.time_of_peak_s,
+                r.first_contact_peak_force_n,
+                r.time_of_first_contact_peak_s
+            );
+            let v = match case.check {
+                Check::PeakForce => r.peak_force_n,
+                Check::FirstContactPeakForce => r.first_contact_peak_force_n,
+                _ => r.max_skull_deflection_m,
+            };
+            Ok(Value::Number(v, detail))
+        }
+        Check::ContactLost => {
+            let a = need_actuator(case)?;
+            let r = simulate(&paper_with_window(case), a, RunOptions::default())
+                .map_err(|e| err(&e))?;
+            let detail = match r.contact_lost_time_s {
+                Some(t) => format!(
+                    "first loss of contact at {t:.4} s, {} contacts in {:.3} s",
+                    r.contact_count, r.window_s
+                ),
+                None => format!("contact kept for the {:.3} s window", r.window_s),
+            };
+            Ok(Value::Bool(r.contact_lost, detail))
+        }
+        Check::PeakOrder => {
+            let p = paper_with_window(case);
+            let mut peaks = [0.0; 3];
+            for (i, a) in Actuator::ALL.into_iter().enumerate() {
+                peaks[i] = simulate(&p, a, RunOptions::default())
+                    .map_err(|e| err(&e))?
+                    .peak_force_n;
+            }
+            let [e, pn, h] = peaks;
+            Ok(Value::Bool(
+                h < pn && pn < e,
+                format!(
+                    "window {:.3} s: hybrid {h:.2} N, pneumatic {pn:.2} N, electric {e:.2} N",
+                    p.simulation.window_s
+                ),
+            ))
+        }
+        Check::WindowToReach => {
+            let a = need_actuator(case)?;
+            let target = case.reference.ok_or("window-to-reach needs `reference`")?;
+            let p = paper_with_window(case);
+            let r = simulate(
+                &p,
+                a,
+                RunOptions {
+                    record_trace: true,
+                    max_trace_rows: 0,
+                },
+            )
+            .map_err(|e| err(&e))?;
+            let tr = r.trace.ok_or("no trace")?;
+            let hit = tr
+                .time_s
+                .iter()
+                .zip(&tr.impact_force_n)
+                .find(|(_, &f)| f >= target)
+                .map(|(&t, _)| t);
+            match hit {
+                Some(t) => Ok(Value::Reported(
+                    t,
+                    format!("running peak first reaches the paper's {target} N at {t:.4} s"),
+                )),
+                None => Err(format!(
+                    "the running peak never reaches {target} N within {:.3} s (max {:.2} N)",
+                    r.window_s, r.peak_force_n
+                )),
+            }
+        }
+        Check::ClosedFormPeak | Check::ClosedFormDuration | Check::ClosedFormEnergy => {
+            let p = closed_form_params();
+            let r = simulate(
+                &p,
+                Actuator::Electric,
+                RunOptions {
+                    record_trace: case.check == Check::ClosedFormEnergy,
+                    max_trace_rows: 0,
+                },
+            )
+            .map_err(|e| err(&e))?;
+            let m = r.model.arm_mass_kg;
+            let k = r.model.head_cover_stiffness_n_per_m;
+            let v = p.simulation.speed_m_per_s;
+            match case.check {
+                Check::ClosedFormPeak => Ok(Value::Against {
+                    value: r.peak_force_n,
+                    reference: v * (m * k).sqrt(),
+                    detail: format!("M_r = {m:.4} kg, K_hc = {k:.1} N/m, v = {v} m/s"),
+                }),
+                Check::ClosedFormDuration => {
+                    let t = r
+                        .contact_lost_time_s
+                        .ok_or("contact was not lost within the window")?;
+                    Ok(Value::Against {
+                        value: t,
+                        reference: std::f64::consts::PI * (m / k).sqrt(),
+                        detail: format!("M_r = {m:.4} kg, K_hc = {k:.1} N/m"),
+                    })
+                }
+                _ => {
+                    let tr = r.trace.ok_or("no trace")?;
+                    let t_end = r
+                        .contact_lost_time_s
+                        .ok_or("contact was not lost within the window")?
+                        + p.simulation.dt_s;
+                    let e0 = 0.5 * m * v * v;
+                    let mut worst = 0.0_f64;
+                    for i in 0..tr.time_s.len() {
+                        if tr.time_s[i] > t_end {
+                            break;
+                        }
+                        let x = tr.arm_position_m[i].max(0.0);
+                        let e = 0.5 * m * tr.arm_velocity_m_per_s[i].powi(2) + 0.5 * k * x * x;
+                        worst = worst.max(((e - e0) / e0).abs());
+                    }
+                    Ok(Value::Number(
+                        worst,
+                        format!(
+                            "over the contact and one step after, dt = {} s",
+                            p.simulation.dt_s
+                        ),
+                    ))
+                }
+            }
+        }
+        Check::DtHalving => {
+            let a = need_actuator(case)?;
+            let p = paper_with_window(case);
+            let mut half = p.clone();
+            half.simulation.dt_s *= 0.5;
+            let f1 = simulate(&p, a, RunOptions::default())
+                .map_err(|e| err(&e))?
+                .peak_force_n;
+            let f2 = simulate(&half, a, RunOptions::default())
+                .map_err(|e| err(&e))?
+                .peak_force_n;
+            Ok(Value::Number(
+                (f2 - f1) / f1,
+                format!(
+                    "dt {} s: {f1:.5} N; dt {} s: {f2:.5} N",
+                    p.simulation.dt_s, half.simulation.dt_s
+                ),
+            ))
+        }
+        Check::Table2 => {
+            let q = case.quantity.as_deref().ok_or("table2 needs `quantity`")?;
+            let (act, field) = q
+                .split_once('.')
+                .ok_or_else(|| format!("quantity `{q}` is not `actuator.field`"))?;
+            let a: Actuator = act.parse().map_err(|e| err(&e))?;
+            let m = ContactPointModel::new(&ImpactParams::paper(), a).map_err(|e| err(&e))?;
+            let v = match field {
+                "equivalent_mass_kg" => m.equivalent_mass_kg,
+                "position_gain_n_per_m" => m.position_gain_n_per_m,
+                "derivative_gain_n_s_per_m" => m.derivative_gain_n_s_per_m,
+                "motor_position_gain_n_per_m" => m.motor_position_gain_n_per_m,
+                "motor_derivative_gain_n_s_per_m" => m.motor_derivative_gain_n_s_per_m,
+                "actuator_force_limit_n" => m.actuator_force_limit_n,
+                "head_cover_stiffness_n_per_m" => m.head_cover_stiffness_n_per_m,
+                other => return Err(format!("unknown Table 2 field `{other}`")),
+            };
+            Ok(Value::Number(
+                v,
+                format!("d_i = {} m", m.contact_distance_m),
+            ))
+        }
+        Check::AirStiffness => {
+            let air = ImpactParams::paper().pneumatic.air;
+            let d_i = ImpactParams::paper().simulation.contact_distance_m;
+            let printed = eq49_printed_n_per_m(&air, d_i);
+            match case.quantity.as_deref() {
+                Some("eq49-printed") => Ok(Value::Number(
+                    printed,
+                    format!("P_mid = {:.1} kPa absolute", mid_pressure_pa(&air) / 1e3),
+                )),
+                Some("eq49-gauge") => {
+                    let gauge = 0.5 * (air.supply_pressure_pa - air.atmospheric_pressure_pa);
+                    Ok(Value::Number(
+                        printed * gauge / mid_pressure_pa(&air),
+                        format!("P_mid = {:.1} kPa gauge", gauge / 1e3),
+                    ))
+                }
+                other => Err(format!("unknown air-stiffness quantity {other:?}")),
+            }
+        }
+        Check::AnnexAReducedMass | Check::AnnexAMaxSpeed | Check::AnnexAEnergy => {
+            let region = case.body_region.ok_or("Annex A cases need `body_region`")?;
+            let data = region_data(region);
+            let f_t = force_limit_n(region, ContactType::Transient)
+                .ok_or("no transient force limit for this region")?;
+            let k = data.spring_constant_n_per_m;
+            match case.check {
+                Check::AnnexAEnergy => Ok(Value::Number(
+                    annex_a::transferred_energy_j(f_t, k).map_err(|e| err(&e))?,
+                    format!("F_T = {f_t} N, k = {k} N/m"),
+                )),
+                _ => {
+                    let m_r = case.robot_mass_kg.ok_or("needs `robot_mass_kg`")?;
+                    let mu = annex_a::reduced_mass_kg(data.effective_mass_kg, m_r)
+                        .map_err(|e| err(&e))?;
+                    if case.check == Check::AnnexAReducedMass {
+                        Ok(Value::Number(
+                            mu,
+                            format!("m_H = {} kg, m_R = {m_r} kg", data.effective_mass_kg),
+                        ))
+                    } else {
+                        Ok(Value::Number(
+                            annex_a::max_permissible_speed_from_force_m_per_s(f_t, mu, k)
+                                .map_err(|e| err(&e))?,
+                            format!("F_T = {f_t} N, mu = {mu:.4} kg, k = {k} N/m"),
+                        ))
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_file_parses_and_ids_are_unique() {
+        let c = cases().unwrap();
+        assert!(c.len() >= 30, "{} cases", c.len());
+    }
+
+    #[test]
+    fn duplicate_ids_are_rejected() {
+        let text = "[[case]]\nid='a'\ndescription='x'\ncheck='peak-order'\nunit='-'\nsource='s'\n"
+            .repeat(2);
+        assert!(parse_cases(&text).is_err());
+    }
+
+    #[test]
+    fn a_wrong_reference_fails() {
+        // The runner must be able to fail: the same electric peak against a wrong number.
+        let mut c = cases()
+            .unwrap()
+            .into_iter()
+            .find(|c| c.id == "fig7-electric-peak")
+            .unwrap();
+        c.reference = Some(70.0);
+        assert_eq!(run_case(&c).status, Status::Fail);
+    }
+
+    #[test]
+    fn a_wrong_boolean_fails() {
+        let mut c = cases()
+            .unwrap()
+            .into_iter()
+            .find(|c| c.id == "fig7-electric-contact-kept")
+            .unwrap();
+        c.expected = Some(true);
+        assert_eq!(run_case(&c).status, Status::Fail);
+    }
+}

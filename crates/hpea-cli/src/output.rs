@@ -1,0 +1,372 @@
+//! Formatting of results: the table on stdout, JSON, CSV, traces and plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use hpea_impact::{Actuator, ImpactParams, InitialState};
+use hpea_plot::ImpactSeries;
+use hpea_scenario::Scenario;
+use hpea_validation::Outcome;
+use serde::Serialize;
+
+use crate::{Evaluated, Failure};
+
+/// Published Fig. 7 peaks, shown beside the results of the unmodified paper scenario.
+const PAPER_FIG7_PEAKS_N: [(Actuator, f64); 3] = [
+    (Actuator::Electric, 63.1),
+    (Actuator::Pneumatic, 41.2),
+    (Actuator::Hybrid, 29.9),
+];
+
+#[derive(Serialize)]
+struct IsoJson<'a> {
+    body_region: &'a str,
+    contact_type: &'a str,
+    limit_n: Option<f64>,
+    margin_n: Option<f64>,
+    verdict: &'a str,
+    note: Option<&'a str>,
+    pressure_checked: bool,
+}
+
+#[derive(Serialize)]
+struct ResultJson<'a> {
+    scenario: &'a str,
+    actuator: &'a str,
+    speed_m_per_s: f64,
+    contact_distance_m: f64,
+    window_s: f64,
+    dt_s: f64,
+    controller_period_s: f64,
+    initial_state: InitialState,
+    peak_force_n: f64,
+    time_of_peak_s: f64,
+    first_contact_peak_force_n: f64,
+    time_of_first_contact_peak_s: f64,
+    max_skull_deflection_m: f64,
+    max_cover_deflection_m: f64,
+    contact_made: bool,
+    contact_lost: bool,
+    contact_lost_time_s: Option<f64>,
+    contact_count: u32,
+    final_force_n: f64,
+    peak_at_window_end: bool,
+    actuator_saturated: bool,
+    equivalent_mass_kg: f64,
+    air_stiffness_n_per_m: Option<f64>,
+    air_stiffness_model: Option<&'a str>,
+    iso15066: IsoJson<'a>,
+}
+
+fn result_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ResultJson<'a> {
+    let r = &run.result;
+    let f = &run.assessment.force;
+    ResultJson {
+        scenario: &scenario.meta.name,
+        actuator: r.actuator.name(),
+        speed_m_per_s: r.speed_m_per_s,
+        contact_distance_m: r.contact_distance_m,
+        window_s: r.window_s,
+        dt_s: r.dt_s,
+        controller_period_s: r.controller_period_s,
+        initial_state: scenario.params.simulation.initial_state,
+        peak_force_n: r.peak_force_n,
+        time_of_peak_s: r.time_of_peak_s,
+        first_contact_peak_force_n: r.first_contact_peak_force_n,
+        time_of_first_contact_peak_s: r.time_of_first_contact_peak_s,
+        max_skull_deflection_m: r.max_skull_deflection_m,
+        max_cover_deflection_m: r.max_cover_deflection_m,
+        contact_made: r.contact_made,
+        contact_lost: r.contact_lost,
+        contact_lost_time_s: r.contact_lost_time_s,
+        contact_count: r.contact_count,
+        final_force_n: r.final_force_n,
+        peak_at_window_end: r.peak_at_window_end,
+        actuator_saturated: r.actuator_saturated,
+        equivalent_mass_kg: r.model.equivalent_mass_kg,
+        air_stiffness_n_per_m: r.air_stiffness_n_per_m,
+        air_stiffness_model: r.air_stiffness_model.map(|m| m.name()),
+        iso15066: IsoJson {
+            body_region: f.body_region().as_str(),
+            contact_type: f.contact_type().as_str(),
+            limit_n: f.limit_n(),
+            margin_n: f.margin_n(),
+            verdict: f.verdict().as_str(),
+            note: f.note(),
+            pressure_checked: run.assessment.pressure_checked,
+        },
+    }
+}
+
+/// One JSON array, one object per actuator.
+pub fn json(scenario: &Scenario, runs: &[Evaluated]) -> Result<String, Failure> {
+    let rows: Vec<_> = runs.iter().map(|r| result_json(scenario, r)).collect();
+    serde_json::to_string_pretty(&rows).map_err(Failure::output)
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| x.to_string())
+}
+
+/// CSV summary, one row per actuator; the ISO fields are prefixed `iso15066_`.
+pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "actuator",
+        "speed_m_per_s",
+        "contact_distance_m",
+        "window_s",
+        "peak_force_n",
+        "time_of_peak_s",
+        "first_contact_peak_force_n",
+        "max_skull_deflection_m",
+        "max_cover_deflection_m",
+        "contact_lost",
+        "contact_lost_time_s",
+        "final_force_n",
+        "peak_at_window_end",
+        "air_stiffness_n_per_m",
+        "air_stiffness_model",
+        "iso15066_body_region",
+        "iso15066_contact_type",
+        "iso15066_limit_n",
+        "iso15066_margin_n",
+        "iso15066_verdict",
+    ])
+    .map_err(Failure::output)?;
+    for run in runs {
+        let r = &run.result;
+        let f = &run.assessment.force;
+        w.write_record([
+            r.actuator.name().to_string(),
+            r.speed_m_per_s.to_string(),
+            r.contact_distance_m.to_string(),
+            r.window_s.to_string(),
+            r.peak_force_n.to_string(),
+            r.time_of_peak_s.to_string(),
+            r.first_contact_peak_force_n.to_string(),
+            r.max_skull_deflection_m.to_string(),
+            r.max_cover_deflection_m.to_string(),
+            r.contact_lost.to_string(),
+            opt(r.contact_lost_time_s),
+            r.final_force_n.to_string(),
+            r.peak_at_window_end.to_string(),
+            opt(r.air_stiffness_n_per_m),
+            r.air_stiffness_model
+                .map_or(String::new(), |m| m.name().to_string()),
+            f.body_region().as_str().to_string(),
+            f.contact_type().as_str().to_string(),
+            opt(f.limit_n()),
+            opt(f.margin_n()),
+            f.verdict().as_str().to_string(),
+        ])
+        .map_err(Failure::output)?;
+    }
+    let bytes = w.into_inner().map_err(|e| Failure::output(e.to_string()))?;
+    String::from_utf8(bytes).map_err(Failure::output)
+}
+
+/// The human-readable table.
+pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
+    let p = &scenario.params;
+    let s = &p.simulation;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "hpea impact: scenario `{}` ({})",
+        scenario.meta.name, scenario.origin
+    );
+    let _ = writeln!(
+        out,
+        "speed {} m/s at d_i = {} m, window {:.3} s, dt {} s, T_s {} s, initial state {}",
+        s.speed_m_per_s,
+        s.contact_distance_m,
+        s.window_s,
+        s.dt_s,
+        s.controller_period_s,
+        match s.initial_state {
+            InitialState::ZeroError => "zero-error",
+            InitialState::SteadyLag => "steady-lag",
+        }
+    );
+    if let Some(r) = runs.iter().find(|r| r.result.air_stiffness_n_per_m.is_some()) {
+        let _ = writeln!(
+            out,
+            "air stiffness: {} = {:.1} N/m (pneumatic and hybrid)",
+            r.result.air_stiffness_model.map_or("-", |m| m.name()),
+            r.result.air_stiffness_n_per_m.unwrap_or(f64::NAN)
+        );
+    }
+    if let Some(r) = runs.first() {
+        let f = &r.assessment.force;
+        let _ = writeln!(
+            out,
+            "ISO/TS 15066: {} , {} contact, force limit {}",
+            f.body_region(),
+            f.contact_type(),
+            f.limit_n()
+                .map_or("none (not permissible)".to_string(), |l| format!("{l} N"))
+        );
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "{:<10} {:>9} {:>8} {:>12} {:>9} {:>10} {:>9} {:>9}  verdict",
+        "actuator", "peak N", "at ms", "1st-peak N", "skull mm", "lost at ms", "final N", "margin N"
+    );
+    for run in runs {
+        let r = &run.result;
+        let f = &run.assessment.force;
+        let _ = writeln!(
+            out,
+            "{:<10} {:>9.2} {:>8.1} {:>12.2} {:>9.3} {:>10} {:>9.2} {:>9}  {}",
+            r.actuator.name(),
+            r.peak_force_n,
+            r.time_of_peak_s * 1e3,
+            r.first_contact_peak_force_n,
+            r.max_skull_deflection_m * 1e3,
+            r.contact_lost_time_s
+                .map_or("kept".to_string(), |t| format!("{:.1}", t * 1e3)),
+            r.final_force_n,
+            f.margin_n().map_or("-".to_string(), |m| format!("{m:.2}")),
+            f.verdict()
+        );
+    }
+    for run in runs {
+        if let Some(note) = run.assessment.force.note() {
+            let _ = writeln!(out, "note ({}): {note}", run.result.actuator);
+        }
+    }
+    let _ = writeln!(
+        out,
+        "pressure: not checked (the lumped model has no contact area)"
+    );
+    if p == &ImpactParams::paper() {
+        let _ = write!(out, "paper Fig. 7 peaks:");
+        for (a, f) in PAPER_FIG7_PEAKS_N {
+            if let Some(run) = runs.iter().find(|r| r.result.actuator == a) {
+                let _ = write!(
+                    out,
+                    " {a} {f} N (model {:.1} N);",
+                    run.result.peak_force_n
+                );
+            }
+        }
+        let _ = writeln!(
+            out,
+            " pneumatic and hybrid peaks depend on the window: see validation/README.md"
+        );
+    }
+    out
+}
+
+/// The time traces of all runs in one long CSV (one row per actuator and instant).
+pub fn write_trace_csv(runs: &[Evaluated], path: &Path) -> Result<(), Failure> {
+    let fail = |e: &dyn std::fmt::Display| {
+        Failure::output(format!("cannot write {}: {e}", path.display()))
+    };
+    let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    w.write_record([
+        "actuator",
+        "time_s",
+        "desired_position_m",
+        "arm_position_m",
+        "arm_velocity_m_per_s",
+        "piston_position_m",
+        "impact_force_n",
+        "actuator_force_n",
+        "motor_force_n",
+        "friction_force_n",
+    ])
+    .map_err(|e| fail(&e))?;
+    for run in runs {
+        let Some(tr) = &run.result.trace else {
+            continue;
+        };
+        for i in 0..tr.time_s.len() {
+            w.write_record([
+                run.result.actuator.name().to_string(),
+                tr.time_s[i].to_string(),
+                tr.desired_position_m[i].to_string(),
+                tr.arm_position_m[i].to_string(),
+                tr.arm_velocity_m_per_s[i].to_string(),
+                tr.piston_position_m
+                    .get(i)
+                    .map_or(String::new(), |x| x.to_string()),
+                tr.impact_force_n[i].to_string(),
+                tr.actuator_force_n[i].to_string(),
+                tr.motor_force_n[i].to_string(),
+                tr.friction_force_n[i].to_string(),
+            ])
+            .map_err(|e| fail(&e))?;
+        }
+    }
+    w.flush().map_err(|e| fail(&e))
+}
+
+/// A Fig. 7-style plot of every run's trace.
+pub fn plot(scenario: &Scenario, runs: &[Evaluated], path: &Path) -> Result<(), Failure> {
+    let series: Vec<ImpactSeries> = runs
+        .iter()
+        .filter_map(|run| {
+            let tr = run.result.trace.as_ref()?;
+            Some(ImpactSeries {
+                label: run.result.actuator.name().to_string(),
+                time_s: tr.time_s.clone(),
+                impact_force_n: tr.impact_force_n.clone(),
+                arm_position_m: tr.arm_position_m.clone(),
+                desired_position_m: tr.desired_position_m.clone(),
+                piston_position_m: (!tr.piston_position_m.is_empty())
+                    .then(|| tr.piston_position_m.clone()),
+            })
+        })
+        .collect();
+    let s = &scenario.params.simulation;
+    let title = format!(
+        "Constrained head impact at {} m/s, d_i = {} m ({})",
+        s.speed_m_per_s, s.contact_distance_m, scenario.meta.name
+    );
+    hpea_plot::plot_impact(&series, &title, path)
+        .map_err(|e| Failure::output(format!("cannot plot {}: {e}", path.display())))
+}
+
+/// The validation results as a table.
+pub fn validation_table(outcomes: &[Outcome]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<36} {:>6} {:>14} {:>14} {:>12}  detail",
+        "case", "status", "value", "reference", "tolerance"
+    );
+    let num = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.6}"));
+    for o in outcomes {
+        let _ = writeln!(
+            out,
+            "{:<36} {:>6} {:>14} {:>14} {:>12}  {} [{}]",
+            o.id,
+            o.status.to_string(),
+            num(o.value),
+            num(o.reference),
+            o.tolerance,
+            o.detail,
+            o.unit
+        );
+    }
+    let failed = outcomes
+        .iter()
+        .filter(|o| o.status == hpea_validation::Status::Fail)
+        .count();
+    let info = outcomes
+        .iter()
+        .filter(|o| o.status == hpea_validation::Status::Info)
+        .count();
+    let _ = writeln!(
+        out,
+        "\n{} cases: {} passed, {} failed, {} reported only",
+        outcomes.len(),
+        outcomes.len() - failed - info,
+        failed,
+        info
+    );
+    out
+}
