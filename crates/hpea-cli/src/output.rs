@@ -189,7 +189,10 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
             InitialState::SteadyLag => "steady-lag",
         }
     );
-    if let Some(r) = runs.iter().find(|r| r.result.air_stiffness_n_per_m.is_some()) {
+    if let Some(r) = runs
+        .iter()
+        .find(|r| r.result.air_stiffness_n_per_m.is_some())
+    {
         let _ = writeln!(
             out,
             "air stiffness: {} = {:.1} N/m (pneumatic and hybrid)",
@@ -201,7 +204,7 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
         let f = &r.assessment.force;
         let _ = writeln!(
             out,
-            "ISO/TS 15066: {} , {} contact, force limit {}",
+            "ISO/TS 15066: {}, {} contact, force limit {}",
             f.body_region(),
             f.contact_type(),
             f.limit_n()
@@ -212,7 +215,14 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
     let _ = writeln!(
         out,
         "{:<10} {:>9} {:>8} {:>12} {:>9} {:>10} {:>9} {:>9}  verdict",
-        "actuator", "peak N", "at ms", "1st-peak N", "skull mm", "lost at ms", "final N", "margin N"
+        "actuator",
+        "peak N",
+        "at ms",
+        "1st-peak N",
+        "skull mm",
+        "lost at ms",
+        "final N",
+        "margin N"
     );
     for run in runs {
         let r = &run.result;
@@ -245,11 +255,7 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
         let _ = write!(out, "paper Fig. 7 peaks:");
         for (a, f) in PAPER_FIG7_PEAKS_N {
             if let Some(run) = runs.iter().find(|r| r.result.actuator == a) {
-                let _ = write!(
-                    out,
-                    " {a} {f} N (model {:.1} N);",
-                    run.result.peak_force_n
-                );
+                let _ = write!(out, " {a} {f} N (model {:.1} N);", run.result.peak_force_n);
             }
         }
         let _ = writeln!(

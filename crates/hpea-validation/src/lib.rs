@@ -17,6 +17,7 @@
 //! | `dt-halving` | relative change of the peak when `dt` is halved |
 //! | `table2` | a contact-point quantity (`quantity = "actuator.field"`) |
 //! | `air-stiffness` | `eq49-printed` or `eq49-gauge` |
+//! | `free-space-instability` | whether the linear pneumatic model's tracking error grows tenfold between the first and the last 0.5 s of a free-space run (`expected`) |
 //! | `annex-a-reduced-mass`, `annex-a-max-speed`, `annex-a-energy` | ISO/TS 15066 Annex A formulas with the region's table data and transient force limit |
 //!
 //! A case with `gate = false` is reported beside its reference but neither passes nor
@@ -68,6 +69,8 @@ pub enum Check {
     AnnexAMaxSpeed,
     /// Annex A transient energy limit.
     AnnexAEnergy,
+    /// The linear pneumatic model's tracking error grows in free space.
+    FreeSpaceInstability,
 }
 
 /// One reference case.
@@ -481,6 +484,41 @@ fn compute(case: &Case) -> Result<Value, String> {
                     ))
                 }
             }
+        }
+        Check::FreeSpaceInstability => {
+            let a = need_actuator(case)?;
+            let mut p = paper_with_window(case);
+            // No head: a cover so soft that the contact force is negligible.
+            p.contact.cover_stiffness_n_per_m = 1e-9;
+            p.simulation.initial_state = hpea_impact::InitialState::SteadyLag;
+            let r = simulate(
+                &p,
+                a,
+                RunOptions {
+                    record_trace: true,
+                    max_trace_rows: 0,
+                },
+            )
+            .map_err(|e| err(&e))?;
+            let tr = r.trace.ok_or("no trace")?;
+            let span = 0.5;
+            let max_error = |from: f64, to: f64| {
+                tr.time_s
+                    .iter()
+                    .zip(tr.arm_position_m.iter().zip(&tr.desired_position_m))
+                    .filter(|(t, _)| **t >= from && **t <= to)
+                    .map(|(_, (x, xd))| (x - xd).abs())
+                    .fold(0.0_f64, f64::max)
+            };
+            let early = max_error(0.0, span);
+            let late = max_error(r.window_s - span, r.window_s);
+            Ok(Value::Bool(
+                late > 10.0 * early,
+                format!(
+                    "max |x_r - x_d|: {early:.3e} m in the first {span} s, {late:.3e} m in the last {span} s of {:.1} s",
+                    r.window_s
+                ),
+            ))
         }
         Check::DtHalving => {
             let a = need_actuator(case)?;
