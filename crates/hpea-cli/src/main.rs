@@ -35,7 +35,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate a constrained impact and check it against ISO/TS 15066.
-    Impact(ImpactArgs),
+    Impact(Box<ImpactArgs>),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -220,6 +220,13 @@ fn impact(args: &ImpactArgs) -> Result<ExitCode, Failure> {
         None => Scenario::paper(),
     };
     apply_overrides(&mut scenario, args)?;
+    // Output paths are arguments too: reject a bad one before anything is simulated.
+    check_extension(args.trace.as_deref(), "--trace", &["csv"])?;
+    check_extension(
+        args.plot.as_deref(),
+        "--plot",
+        hpea_plot::ALLOWED_EXTENSIONS,
+    )?;
     let actuators: Vec<Actuator> = match args.actuator {
         None => scenario.meta.actuators.clone(),
         Some(ActuatorChoice::All) => Actuator::ALL.to_vec(),
@@ -248,6 +255,29 @@ fn impact(args: &ImpactArgs) -> Result<ExitCode, Failure> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn check_extension(path: Option<&Path>, flag: &str, allowed: &[&str]) -> Result<(), Failure> {
+    let Some(path) = path else {
+        return Ok(());
+    };
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if ext.as_deref().is_some_and(|e| allowed.contains(&e)) {
+        Ok(())
+    } else {
+        Err(Failure::input(format!(
+            "{flag}: unsupported file {} (allowed extensions: {})",
+            path.display(),
+            allowed
+                .iter()
+                .map(|e| format!(".{e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )))
+    }
 }
 
 fn apply_overrides(scenario: &mut Scenario, args: &ImpactArgs) -> Result<(), Failure> {

@@ -413,7 +413,10 @@ fn negative_speed_is_rejected() {
 
 #[test]
 fn zero_dt_is_rejected() {
-    assert_bad_input(&["impact", "--dt", "0"], &["simulation.dt_s", "0", "> 0"]);
+    assert_bad_input(
+        &["impact", "--dt", "0"],
+        &["simulation.dt_s", ": 0 ", "> 0"],
+    );
 }
 
 #[test]
@@ -426,7 +429,10 @@ fn dt_larger_than_the_controller_period_is_rejected() {
 
 #[test]
 fn zero_window_is_rejected() {
-    assert_bad_input(&["impact", "--window", "0"], &["simulation.window_s", "0"]);
+    assert_bad_input(
+        &["impact", "--window", "0"],
+        &["simulation.window_s", ": 0 ", "> 0"],
+    );
 }
 
 #[test]
@@ -457,7 +463,7 @@ fn infinite_speed_is_rejected() {
 fn zero_contact_distance_is_rejected() {
     assert_bad_input(
         &["impact", "--contact-distance", "0"],
-        &["simulation.contact_distance_m", "0"],
+        &["simulation.contact_distance_m", ": 0 ", "> 0"],
     );
 }
 
@@ -549,30 +555,18 @@ fn piston_heavier_than_the_arm_is_an_error_not_a_panic() {
 /// file that could not be written"), a message naming the file and the allowed
 /// extensions, and no file written under that name.
 #[test]
-fn unsupported_plot_extension_is_an_output_error() {
+fn unsupported_plot_extension_is_rejected_before_anything_runs() {
     let sb = Sandbox::new("gif");
-    let out = sb.hpea(&["impact", "--plot", "out.gif"]);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(1), "stderr:\n{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
-    for needle in ["out.gif", ".svg", ".png"] {
-        assert!(err.contains(needle), "should mention `{needle}`:\n{err}");
-    }
-    assert!(!sb.path("out.gif").exists());
-}
-
-/// The extension is known before anything is simulated, yet the full result is printed on
-/// stdout (a valid JSON array with `--format json`) and the `--trace` file is written
-/// before the command fails.
-#[test]
-#[ignore = "bug: `--plot out.gif` prints the complete result on stdout and writes --trace before failing with exit 1"]
-fn unsupported_plot_extension_yields_no_result() {
-    let sb = Sandbox::new("gif-partial");
     let out = sb.hpea(&[
         "impact", "--format", "json", "--trace", "t.csv", "--plot", "out.gif",
     ]);
-    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "stderr:\n{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for needle in ["--plot", "out.gif", ".svg", ".png"] {
+        assert!(err.contains(needle), "should mention `{needle}`:\n{err}");
+    }
     assert!(
         out.stdout.is_empty(),
         "a failed command printed a result:\n{}",
@@ -582,6 +576,16 @@ fn unsupported_plot_extension_yields_no_result() {
         !sb.path("t.csv").exists(),
         "a failed command wrote its trace"
     );
+    assert!(!sb.path("out.gif").exists());
+}
+
+#[test]
+fn unsupported_trace_extension_is_rejected() {
+    let sb = Sandbox::new("trace-ext");
+    let out = sb.hpea(&["impact", "--trace", "t.json"]);
+    assert_eq!(out.status.code(), Some(2), "stderr:\n{}", stderr(&out));
+    assert!(stderr(&out).contains("--trace"));
+    assert!(out.stdout.is_empty());
 }
 
 // ---------------------------------------------------------------------------------------
