@@ -1,0 +1,42 @@
+//! Errors of the controller crate.
+
+use hpea_plant::PlantError;
+
+use crate::inverse_valve::FitError;
+use crate::trajectory::TrajectoryError;
+
+/// A bad parameter, a failed fit or a plant that went non-finite.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// A controller or experiment parameter is out of range.
+    #[error("invalid value for `{field}`: {value} (allowed: {allowed})")]
+    InvalidParameter {
+        /// Dotted field path.
+        field: String,
+        /// The value given.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+    /// The plant rejected a parameter or went non-finite.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The inverse valve fit failed or a model file is bad.
+    #[error("inverse valve model: {0}")]
+    Fit(#[from] FitError),
+    /// A trajectory could not be built.
+    #[error("trajectory: {0}")]
+    Trajectory(#[from] TrajectoryError),
+}
+
+impl ControlError {
+    /// Builds a [`ControlError::InvalidParameter`].
+    pub fn invalid(field: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        ControlError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}

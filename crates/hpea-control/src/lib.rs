@@ -1,0 +1,16 @@
+//! The HPEA controller (Rouzbeh et al. 2019, sections V-VI) and the experiments of
+//! section VIII, run against the simulated plant of `hpea-plant`.
+
+pub mod controller;
+pub mod error;
+pub mod estimator;
+pub mod experiment;
+pub mod identify;
+pub mod inverse_valve;
+pub mod trajectory;
+
+pub use controller::{Command, Controller, ControllerParams};
+pub use error::ControlError;
+pub use identify::{identify_valves, IdentificationParams, ValveModels};
+pub use estimator::{EstimatorParams, PayloadEstimate};
+pub use experiment::{pressure_tracking, track, ClosedLoop, Mode, TrackingOptions, TrackingResult};

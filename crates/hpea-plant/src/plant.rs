@@ -1,0 +1,415 @@
+//! The simulated actuator: state, one integration step, sensors.
+//!
+//! # Scheme
+//! Fixed step `dt` (default 10 us, a whole fraction of the PWM period). Each step:
+//!
+//! 1. valve flows from the pressures at the start of the step: averaged over the PWM period,
+//!    or, for explicit switching, with each valve open or shut at the middle of the step;
+//! 2. chamber pressures (eq. 6, or the polytropic variant) by forward Euler;
+//! 3. rotational dynamics (eq. 1) by semi-implicit (symplectic) Euler, `omega` first, then
+//!    `theta` with the new `omega`, with Karnopp friction: inside the zero-velocity band the
+//!    joint sticks (`omega = 0` exactly) while the net torque stays below breakaway;
+//! 4. the analogue 95 Hz pressure filters, integrated exactly for a piecewise-constant input.
+//!
+//! The stroke ends are inelastic stops. Pressures are not clamped: the valve laws keep them
+//! between atmosphere and supply, and compression by the piston can only push them slightly
+//! beyond, which is physical.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::error::PlantError;
+use crate::motor::MotorMap;
+use crate::params::{PlantParams, Switching, Thermodynamics, GRAVITY_M_PER_S2};
+use crate::valve::{iso6358_mass_flow_kg_per_s, PwmValve};
+
+/// What the controller commands: supply-valve duties (the exhaust valves get `1 - u`) and
+/// the motor amplifier command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Inputs {
+    /// CG1 supply-valve duty in [0, 1].
+    pub duty_cg1: f64,
+    /// CG2 supply-valve duty in [0, 1].
+    pub duty_cg2: f64,
+    /// Motor command in volts.
+    pub motor_command_v: f64,
+}
+
+/// What the controller can measure at a sample instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// Encoder angle, quantised to whole counts.
+    pub theta_rad: f64,
+    /// Filtered (and, if configured, noisy) CG1 pressure, absolute.
+    pub p1_pa: f64,
+    /// Filtered CG2 pressure.
+    pub p2_pa: f64,
+}
+
+/// The true state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState {
+    /// Simulated time.
+    pub time_s: f64,
+    /// Link angle (0 down, positive clockwise).
+    pub theta_rad: f64,
+    /// Angular velocity.
+    pub omega_rad_per_s: f64,
+    /// CG1 pressure, absolute.
+    pub p1_pa: f64,
+    /// CG2 pressure, absolute.
+    pub p2_pa: f64,
+}
+
+/// Torques and flows of the last step, for traces.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outputs {
+    /// Pneumatic torque, eq. 2.
+    pub pneumatic_torque_nm: f64,
+    /// Motor torque, eq. 9 (after the peak limit).
+    pub motor_torque_nm: f64,
+    /// Gravity torque, eq. 10.
+    pub gravity_torque_nm: f64,
+    /// Friction torque.
+    pub friction_torque_nm: f64,
+    /// Net mass flow into CG1.
+    pub mdot_cg1_kg_per_s: f64,
+    /// Net mass flow into CG2.
+    pub mdot_cg2_kg_per_s: f64,
+}
+
+/// The simulated HPEA.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    p: PlantParams,
+    area_m2: f64,
+    inertia_kg_m2: f64,
+    limits_rad: (f64, f64),
+    filter_gain: f64,
+    encoder_step_rad: f64,
+    motor: MotorMap,
+    noise: Option<(ChaCha8Rng, Normal<f64>)>,
+    state: PlantState,
+    filtered: (f64, f64),
+    inputs: Inputs,
+    valves: [PwmValve; 4],
+    locked_at_rad: Option<f64>,
+    out: Outputs,
+}
+
+impl Plant {
+    /// A plant at `theta0_rad`, at rest, with the chamber pressures that balance gravity
+    /// symmetrically about the mid pressure (eqs. 14-16 with the gravity torque).
+    pub fn at_rest(params: &PlantParams, theta0_rad: f64) -> Result<Self, PlantError> {
+        params.validate()?;
+        let area = params.cylinders.chamber_area_m2();
+        let m = &params.mechanics;
+        let tau_g = m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * theta0_rad.sin();
+        let dp = tau_g / (area * params.cylinders.pinion_radius_m);
+        let a = &params.air;
+        let mid = 0.5 * (a.atmospheric_pressure_pa + a.supply_pressure_pa);
+        Self::new(params, theta0_rad, mid + 0.5 * dp, mid - 0.5 * dp)
+    }
+
+    /// A plant at rest at `theta0_rad` with the given chamber pressures.
+    pub fn new(params: &PlantParams, theta0_rad: f64, p1_pa: f64, p2_pa: f64) -> Result<Self, PlantError> {
+        params.validate()?;
+        let limits = params.cylinders.angle_limits_rad();
+        if !(theta0_rad.is_finite() && theta0_rad >= limits.0 && theta0_rad <= limits.1) {
+            return Err(PlantError::invalid(
+                "initial angle",
+                theta0_rad,
+                &format!("within the stroke, [{:.4}, {:.4}] rad", limits.0, limits.1),
+            ));
+        }
+        let a = &params.air;
+        for (name, p) in [("initial CG1 pressure", p1_pa), ("initial CG2 pressure", p2_pa)] {
+            if !(p.is_finite() && p >= a.atmospheric_pressure_pa && p <= a.supply_pressure_pa) {
+                return Err(PlantError::invalid(
+                    name,
+                    p,
+                    &format!(
+                        "between atmosphere {} Pa and supply {} Pa",
+                        a.atmospheric_pressure_pa, a.supply_pressure_pa
+                    ),
+                ));
+            }
+        }
+        let s = &params.sensors;
+        let noise = (s.pressure_noise_pa > 0.0).then(|| {
+            (
+                ChaCha8Rng::seed_from_u64(s.noise_seed),
+                Normal::new(0.0, s.pressure_noise_pa).expect("validated standard deviation"),
+            )
+        });
+        let dt = params.integration.dt_s;
+        Ok(Plant {
+            area_m2: params.cylinders.chamber_area_m2(),
+            inertia_kg_m2: params.total_inertia_kg_m2(),
+            limits_rad: limits,
+            filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
+            encoder_step_rad: 2.0 * std::f64::consts::PI / s.encoder_counts_per_rev,
+            motor: MotorMap::new(&params.motor.calibration_v_nm)?,
+            noise,
+            state: PlantState {
+                time_s: 0.0,
+                theta_rad: theta0_rad,
+                omega_rad_per_s: 0.0,
+                p1_pa,
+                p2_pa,
+            },
+            filtered: (p1_pa, p2_pa),
+            inputs: Inputs::default(),
+            valves: [
+                PwmValve::new(false, 0.5),
+                PwmValve::new(true, 0.5),
+                PwmValve::new(false, 0.5),
+                PwmValve::new(true, 0.5),
+            ],
+            locked_at_rad: None,
+            out: Outputs::default(),
+            p: params.clone(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PlantParams {
+        &self.p
+    }
+
+    /// The true state.
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    /// Torques and flows of the last step.
+    pub fn outputs(&self) -> &Outputs {
+        &self.out
+    }
+
+    /// `A_g` from the cylinder geometry.
+    pub fn chamber_area_m2(&self) -> f64 {
+        self.area_m2
+    }
+
+    /// `I_total` with the configured payload.
+    pub fn inertia_kg_m2(&self) -> f64 {
+        self.inertia_kg_m2
+    }
+
+    /// Holds the arm at `theta_rad` (the identification and pressure-tuning set-up of
+    /// section VIII-A/B: "the arm fixed at 90 deg"); `None` releases it.
+    pub fn lock(&mut self, theta_rad: Option<f64>) {
+        self.locked_at_rad = theta_rad;
+        if let Some(th) = theta_rad {
+            self.state.theta_rad = th;
+            self.state.omega_rad_per_s = 0.0;
+        }
+    }
+
+    /// Applies new commands and starts a PWM period now (the controller calls this at each
+    /// sample; with the default PWM period equal to the controller period, one command per
+    /// period). Duties are clipped to [0, 1] and the motor command to its range; a NaN duty
+    /// is taken as 0 (supply shut, exhaust open) and a NaN motor command as 0 V.
+    pub fn set_inputs(&mut self, inputs: Inputs) {
+        let clip = |u: f64| if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
+        let lim = self.p.motor.command_limit_v;
+        self.inputs = Inputs {
+            duty_cg1: clip(inputs.duty_cg1),
+            duty_cg2: clip(inputs.duty_cg2),
+            motor_command_v: if inputs.motor_command_v.is_nan() {
+                0.0
+            } else {
+                inputs.motor_command_v.clamp(-lim, lim)
+            },
+        };
+        let t = self.state.time_s;
+        self.valves[0].start_period(t, self.inputs.duty_cg1);
+        self.valves[1].start_period(t, self.inputs.duty_cg1);
+        self.valves[2].start_period(t, self.inputs.duty_cg2);
+        self.valves[3].start_period(t, self.inputs.duty_cg2);
+    }
+
+    /// The inputs in force.
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+
+    /// Reads the sensors: encoder quantised to whole counts, pressures through the 95 Hz
+    /// filter plus optional noise.
+    pub fn sense(&mut self) -> Sensed {
+        let q = self.encoder_step_rad;
+        let (mut p1, mut p2) = self.filtered;
+        if let Some((rng, normal)) = self.noise.as_mut() {
+            p1 += normal.sample(rng);
+            p2 += normal.sample(rng);
+        }
+        Sensed {
+            theta_rad: (self.state.theta_rad / q).round() * q,
+            p1_pa: p1,
+            p2_pa: p2,
+        }
+    }
+
+    /// Net mass flow into a chamber group at pressure `p` with supply duty `u`, valves
+    /// averaged or explicitly switched (`open` = supply, exhaust states).
+    #[inline]
+    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>) -> (f64, f64) {
+        let a = &self.p.air;
+        let v = &self.p.valves;
+        let t = a.temperature_k;
+        let supply = iso6358_mass_flow_kg_per_s(v, a.supply_pressure_pa, p, t);
+        let exhaust = iso6358_mass_flow_kg_per_s(v, p, a.atmospheric_pressure_pa, t);
+        match open {
+            None => (u * supply, (1.0 - u) * exhaust),
+            Some((s, e)) => (
+                if s { supply } else { 0.0 },
+                if e { exhaust } else { 0.0 },
+            ),
+        }
+    }
+
+    /// Pressure derivative of a chamber (eq. 6 or polytropic).
+    #[inline]
+    fn pressure_rate(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
+        let a = &self.p.air;
+        let rt = a.gas_constant_j_per_kg_k * a.temperature_k;
+        match a.thermodynamics {
+            Thermodynamics::Adiabatic => {
+                let k = a.heat_capacity_ratio;
+                (k * rt * (m_in - m_out) - k * p * v_dot) / v
+            }
+            Thermodynamics::Polytropic {
+                alpha_in,
+                alpha_out,
+                alpha,
+            } => (rt * (alpha_in * m_in - alpha_out * m_out) - alpha * p * v_dot) / v,
+        }
+    }
+
+    /// One integration step.
+    pub fn step(&mut self) {
+        let dt = self.p.integration.dt_s;
+        let st = self.state;
+        let (open1, open2) = match self.p.valves.switching {
+            Switching::Averaged => (None, None),
+            Switching::Explicit {
+                opening_delay_s,
+                closing_delay_s,
+            } => {
+                let tm = st.time_s + 0.5 * dt;
+                let per = self.p.valves.pwm_period_s;
+                let o = |i: usize| self.valves[i].is_open(tm, per, opening_delay_s, closing_delay_s);
+                (Some((o(0), o(1))), Some((o(2), o(3))))
+            }
+        };
+        let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
+        let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2);
+        let c = &self.p.cylinders;
+        let (v1, v2) = c.volumes_m3(st.theta_rad);
+        let swept_rate = self.area_m2 * c.pinion_radius_m * st.omega_rad_per_s;
+        let dp1 = self.pressure_rate(st.p1_pa, v1, swept_rate, in1, out1);
+        let dp2 = self.pressure_rate(st.p2_pa, v2, -swept_rate, in2, out2);
+
+        // Rotational dynamics, eq. 1.
+        let m = &self.p.mechanics;
+        let tau_p = c.pinion_radius_m * self.area_m2 * (st.p1_pa - st.p2_pa);
+        let tau_m = self
+            .motor
+            .torque_nm(self.inputs.motor_command_v)
+            .clamp(-self.p.motor.peak_torque_nm, self.p.motor.peak_torque_nm);
+        let tau_g = m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * st.theta_rad.sin();
+        let net = tau_m + tau_p - tau_g;
+        let w = st.omega_rad_per_s;
+        let mut omega;
+        let tau_f;
+        if self.locked_at_rad.is_some() {
+            tau_f = net;
+            omega = 0.0;
+        } else if w.abs() > m.zero_velocity_band_rad_per_s {
+            tau_f = if w > 0.0 {
+                m.positive_kinetic_friction_nm
+            } else {
+                -m.negative_kinetic_friction_nm
+            } + m.viscous_friction_nm_s_per_rad * w;
+            omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+            // Crossing zero speed within a step: stop there; the stick test of the next step
+            // decides whether the joint breaks away in the other direction.
+            if omega * w < 0.0 {
+                omega = 0.0;
+            }
+        } else {
+            let breakaway = if net > 0.0 {
+                m.static_friction_nm.max(m.positive_kinetic_friction_nm)
+            } else {
+                m.static_friction_nm.max(m.negative_kinetic_friction_nm)
+            };
+            if net.abs() <= breakaway {
+                tau_f = net;
+                omega = 0.0;
+            } else {
+                tau_f = breakaway * net.signum();
+                omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+            }
+        }
+        let mut theta = st.theta_rad + omega * dt;
+        if let Some(th) = self.locked_at_rad {
+            theta = th;
+        } else if theta < self.limits_rad.0 {
+            theta = self.limits_rad.0;
+            omega = omega.max(0.0);
+        } else if theta > self.limits_rad.1 {
+            theta = self.limits_rad.1;
+            omega = omega.min(0.0);
+        }
+
+        let p1 = st.p1_pa + dp1 * dt;
+        let p2 = st.p2_pa + dp2 * dt;
+        let g = self.filter_gain;
+        self.filtered.0 += g * (st.p1_pa - self.filtered.0);
+        self.filtered.1 += g * (st.p2_pa - self.filtered.1);
+        self.state = PlantState {
+            time_s: st.time_s + dt,
+            theta_rad: theta,
+            omega_rad_per_s: omega,
+            p1_pa: p1,
+            p2_pa: p2,
+        };
+        self.out = Outputs {
+            pneumatic_torque_nm: tau_p,
+            motor_torque_nm: tau_m,
+            gravity_torque_nm: tau_g,
+            friction_torque_nm: tau_f,
+            mdot_cg1_kg_per_s: in1 - out1,
+            mdot_cg2_kg_per_s: in2 - out2,
+        };
+    }
+
+    /// Advances `n` steps and checks that the state is finite.
+    pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
+        for _ in 0..n {
+            self.step();
+        }
+        let s = self.state;
+        if [s.theta_rad, s.omega_rad_per_s, s.p1_pa, s.p2_pa]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            Ok(())
+        } else {
+            Err(PlantError::NonFinite {
+                time_s: s.time_s,
+                theta_rad: s.theta_rad,
+                omega_rad_per_s: s.omega_rad_per_s,
+                p1_pa: s.p1_pa,
+                p2_pa: s.p2_pa,
+            })
+        }
+    }
+
+    /// The motor's calibration map (the controller inverts a copy of it, eq. 18).
+    pub fn motor_map(&self) -> &MotorMap {
+        &self.motor
+    }
+}
