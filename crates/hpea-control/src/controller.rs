@@ -123,28 +123,67 @@ impl ControllerParams {
             }
         };
         pos("controller.period_s", self.period_s)?;
-        nonneg("controller.position_gain_nm_per_rad", self.position_gain_nm_per_rad)?;
-        nonneg("controller.derivative_gain_nm_s_per_rad", self.derivative_gain_nm_s_per_rad)?;
-        nonneg("controller.motor_position_gain_nm_per_rad", self.motor_position_gain_nm_per_rad)?;
+        nonneg(
+            "controller.position_gain_nm_per_rad",
+            self.position_gain_nm_per_rad,
+        )?;
+        nonneg(
+            "controller.derivative_gain_nm_s_per_rad",
+            self.derivative_gain_nm_s_per_rad,
+        )?;
+        nonneg(
+            "controller.motor_position_gain_nm_per_rad",
+            self.motor_position_gain_nm_per_rad,
+        )?;
         nonneg(
             "controller.motor_derivative_gain_nm_s_per_rad",
             self.motor_derivative_gain_nm_s_per_rad,
         )?;
         nonneg("controller.pressure_gain_per_s", self.pressure_gain_per_s)?;
-        nonneg("controller.pressure_integral_gain_per_s2", self.pressure_integral_gain_per_s2)?;
-        nonneg("controller.pressure_integral_limit_pa_s", self.pressure_integral_limit_pa_s)?;
+        nonneg(
+            "controller.pressure_integral_gain_per_s2",
+            self.pressure_integral_gain_per_s2,
+        )?;
+        nonneg(
+            "controller.pressure_integral_limit_pa_s",
+            self.pressure_integral_limit_pa_s,
+        )?;
         pos("controller.velocity_filter_hz", self.velocity_filter_hz)?;
-        pos("controller.pressure_derivative_filter_hz", self.pressure_derivative_filter_hz)?;
-        pos("controller.nominal_inertia_kg_m2", self.nominal_inertia_kg_m2)?;
-        nonneg("controller.nominal_payload_mass_kg", self.nominal_payload_mass_kg)?;
-        nonneg("controller.nominal_payload_distance_m", self.nominal_payload_distance_m)?;
+        pos(
+            "controller.pressure_derivative_filter_hz",
+            self.pressure_derivative_filter_hz,
+        )?;
+        pos(
+            "controller.nominal_inertia_kg_m2",
+            self.nominal_inertia_kg_m2,
+        )?;
+        nonneg(
+            "controller.nominal_payload_mass_kg",
+            self.nominal_payload_mass_kg,
+        )?;
+        nonneg(
+            "controller.nominal_payload_distance_m",
+            self.nominal_payload_distance_m,
+        )?;
         let f = &self.friction;
-        nonneg("controller.friction.increment_positive_nm", f.increment_positive_nm)?;
-        nonneg("controller.friction.increment_negative_nm", f.increment_negative_nm)?;
+        nonneg(
+            "controller.friction.increment_positive_nm",
+            f.increment_positive_nm,
+        )?;
+        nonneg(
+            "controller.friction.increment_negative_nm",
+            f.increment_negative_nm,
+        )?;
         nonneg("controller.friction.threshold_rad", f.threshold_rad)?;
         for (name, v) in [
-            ("controller.friction.positive_torque_nm", f.positive_torque_nm),
-            ("controller.friction.negative_torque_nm", f.negative_torque_nm),
+            (
+                "controller.friction.positive_torque_nm",
+                f.positive_torque_nm,
+            ),
+            (
+                "controller.friction.negative_torque_nm",
+                f.negative_torque_nm,
+            ),
             ("controller.friction.min_torque_nm", f.min_torque_nm),
             ("controller.friction.max_torque_nm", f.max_torque_nm),
         ] {
@@ -309,7 +348,10 @@ impl Controller {
 
     /// Gravity torque the model predicts at `theta_rad` (eq. 10 with the estimated payload).
     pub fn gravity_torque_nm(&self, theta_rad: f64) -> f64 {
-        self.p.nominal_payload_distance_m * self.payload_mass_kg * GRAVITY_M_PER_S2 * theta_rad.sin()
+        self.p.nominal_payload_distance_m
+            * self.payload_mass_kg
+            * GRAVITY_M_PER_S2
+            * theta_rad.sin()
     }
 
     fn volumes(&self, theta_rad: f64) -> (f64, f64) {
@@ -366,8 +408,20 @@ impl Controller {
         let (v1, v2) = self.volumes(s.theta_rad);
         let swept = self.m.area_m2 * self.m.pinion_radius_m;
         let groups = [
-            (p1d, s.p1_pa, v1, swept * vel, swept * sp.acceleration_rad_per_s2),
-            (p2d, s.p2_pa, v2, -swept * vel, -swept * sp.acceleration_rad_per_s2),
+            (
+                p1d,
+                s.p1_pa,
+                v1,
+                swept * vel,
+                swept * sp.acceleration_rad_per_s2,
+            ),
+            (
+                p2d,
+                s.p2_pa,
+                v2,
+                -swept * vel,
+                -swept * sp.acceleration_rad_per_s2,
+            ),
         ];
         let mut duty = [0.0; 2];
         for (j, &(pd, p, v, v_dot, v_ddot)) in groups.iter().enumerate() {
@@ -445,15 +499,19 @@ impl Controller {
         let ep = sensed_pa - pd;
         let lim = self.p.pressure_integral_limit_pa_s;
         l.integral_pa_s = (l.integral_pa_s + ep * t).clamp(-lim, lim);
-        let p_rate =
-            pd_rate - self.p.pressure_gain_per_s * ep - self.p.pressure_integral_gain_per_s2 * l.integral_pa_s;
+        let p_rate = pd_rate
+            - self.p.pressure_gain_per_s * ep
+            - self.p.pressure_integral_gain_per_s2 * l.integral_pa_s;
         let mdot = p_rate * v / self.m.krt;
         let mddot = pd_accel * v / self.m.krt;
         let model = &self.valves[group];
         model.duty(
             mdot.clamp(model.scaling.mdot.range().0, model.scaling.mdot.range().1),
             mddot.clamp(model.scaling.mddot.range().0, model.scaling.mddot.range().1),
-            sensed_pa.clamp(model.scaling.pressure.range().0, model.scaling.pressure.range().1),
+            sensed_pa.clamp(
+                model.scaling.pressure.range().0,
+                model.scaling.pressure.range().1,
+            ),
         )
     }
 }

@@ -11,7 +11,8 @@
 //!
 //! # Estimation
 //! Offline (non-causal filtering is allowed): the acceleration is the central second
-//! difference of the encoder angle after a zero-phase moving average over `smoothing_s`.
+//! difference, over `smoothing_s`, of the encoder angle after a zero-phase moving average
+//! over `smoothing_s`.
 //! The measured torque less the friction model of eq. 8 (`tau_f^+` or `tau_f^-` by the sign
 //! of the desired velocity, zero at rest) is modelled as `I_total theta'' + m_p d_p g sin
 //! theta` (eqs. 1 and 10). The payload mass `m_p` is fitted by least squares on the samples
@@ -20,9 +21,9 @@
 //! torque removed. Both are one-parameter least-squares problems solved with nalgebra's SVD.
 //!
 //! # Acceptance
-//! * `tau_e,threshold` (0.5 N m): the estimate replaces the nominal model only if the RMS
-//!   torque prediction error of the nominal model on the test data exceeds it (the payload
-//!   is then significantly off-nominal) and the estimate lowers that error.
+//! * `tau_e,threshold` (0.5 N m): the estimate replaces the nominal model only if it lowers
+//!   the RMS torque prediction error on the test data by more than this (the payload is then
+//!   significantly off-nominal; a smaller gain is within the model's own error floor).
 //! * `C_f` (0.9): the model used is `nominal + C_f (estimate - nominal)`, a confidence factor
 //!   that keeps a part of the nominal model against estimation error.
 
@@ -45,8 +46,8 @@ pub struct EstimatorParams {
     /// `S_threshold`: fraction of the largest acceleration separating gravity samples from
     /// inertia samples (Table 4: 0.2).
     pub s_threshold: f64,
-    /// `tau_e,threshold`: RMS torque error of the nominal model above which the estimate is
-    /// used (Table 4: 0.5 N m).
+    /// `tau_e,threshold`: reduction of the RMS torque prediction error the estimate must
+    /// achieve to be used (Table 4: 0.5 N m).
     pub tau_e_threshold_nm: f64,
     /// Length of each cycloidal move of the test (1 s).
     pub move_s: f64,
@@ -111,13 +112,22 @@ pub fn estimate_payload(
     for (field, v, lo, hi) in [
         ("estimator.c_f", p.c_f, 0.0, 1.0),
         ("estimator.s_threshold", p.s_threshold, 0.0, 1.0),
-        ("estimator.tau_e_threshold_nm", p.tau_e_threshold_nm, 0.0, 100.0),
+        (
+            "estimator.tau_e_threshold_nm",
+            p.tau_e_threshold_nm,
+            0.0,
+            100.0,
+        ),
         ("estimator.move_s", p.move_s, 0.05, 60.0),
         ("estimator.dwell_s", p.dwell_s, 0.05, 60.0),
         ("estimator.smoothing_s", p.smoothing_s, 0.0, 1.0),
     ] {
         if !(v.is_finite() && v >= lo && v <= hi) {
-            return Err(ControlError::invalid(field, v, &format!("a number in [{lo}, {hi}]")));
+            return Err(ControlError::invalid(
+                field,
+                v,
+                &format!("a number in [{lo}, {hi}]"),
+            ));
         }
     }
     let target = std::f64::consts::FRAC_PI_2;
@@ -125,11 +135,23 @@ pub fn estimate_payload(
     let test = Trajectory::from_segments(
         start_rad,
         &[
-            Segment::Dwell { duration_s: 0.5 * p.dwell_s },
-            Segment::Cycloid { dtheta_rad: d, duration_s: p.move_s },
-            Segment::Dwell { duration_s: p.dwell_s },
-            Segment::Cycloid { dtheta_rad: -d, duration_s: p.move_s },
-            Segment::Dwell { duration_s: 0.5 * p.dwell_s },
+            Segment::Dwell {
+                duration_s: 0.5 * p.dwell_s,
+            },
+            Segment::Cycloid {
+                dtheta_rad: d,
+                duration_s: p.move_s,
+            },
+            Segment::Dwell {
+                duration_s: p.dwell_s,
+            },
+            Segment::Cycloid {
+                dtheta_rad: -d,
+                duration_s: p.move_s,
+            },
+            Segment::Dwell {
+                duration_s: 0.5 * p.dwell_s,
+            },
         ],
     )?;
     let period = ctrl.params().period_s;
@@ -137,14 +159,31 @@ pub fn estimate_payload(
     let area = plant.chamber_area_m2();
     let rp = plant.params().cylinders.pinion_radius_m;
     let map = plant.motor_map().clone();
-    let (mut theta, mut torque, mut vel_d) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut theta, mut dp, mut motor, mut vel_d) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     run_loop(plant, ctrl, &test, 0.0, n, |_, sp, _, cmd| {
         // What the controller can know: sensed angle and pressures, its own motor command.
         let Some(s) = cmd.sensed else { return };
         theta.push(s.theta_rad);
-        torque.push(rp * area * (s.p1_pa - s.p2_pa) + map.torque_nm(cmd.motor_command_v));
+        dp.push(s.p1_pa - s.p2_pa);
+        motor.push(map.torque_nm(cmd.motor_command_v));
         vel_d.push(sp.velocity_rad_per_s);
     })?;
+    // Undo the known first-order pressure-sensor filter (P = P_hat + tau P_hat'), as the
+    // valve identification does, so the torque is not measured late.
+    let tau_filter = 1.0 / (2.0 * std::f64::consts::PI * plant.params().sensors.pressure_filter_hz);
+    let torque: Vec<f64> = (0..dp.len())
+        .map(|k| {
+            let lo = k.saturating_sub(1);
+            let hi = (k + 1).min(dp.len() - 1);
+            let rate = if hi > lo {
+                (dp[hi] - dp[lo]) / ((hi - lo) as f64 * period)
+            } else {
+                0.0
+            };
+            rp * area * (dp[k] + tau_filter * rate) + motor[k]
+        })
+        .collect();
 
     // Zero-phase moving average, then central second difference.
     let half = ((p.smoothing_s / period) / 2.0).round() as usize;
@@ -158,8 +197,13 @@ pub fn estimate_payload(
     let f = &ctrl.params().friction;
     let d_p = ctrl.params().nominal_payload_distance_m;
     let (mut acc, mut gsin, mut y) = (Vec::new(), Vec::new(), Vec::new());
-    for i in (half + 1)..theta.len().saturating_sub(half + 1) {
-        let a = (smooth[i + 1] - 2.0 * smooth[i] + smooth[i - 1]) / (period * period);
+    // The second difference is taken over `h` samples, not one: a single encoder count
+    // (7.9e-5 rad) over (1 ms)^2 would be 79 rad/s^2 of noise, which would swamp the
+    // inertia fit and bias it low (noise in a regressor attenuates its coefficient).
+    let h = (2 * half).max(1);
+    let hs = h as f64 * period;
+    for i in (half + h)..theta.len().saturating_sub(half + h) {
+        let a = (smooth[i + h] - 2.0 * smooth[i] + smooth[i - h]) / (hs * hs);
         let friction = if vel_d[i] > 0.0 {
             f.positive_torque_nm
         } else if vel_d[i] < 0.0 {
@@ -198,10 +242,7 @@ pub fn estimate_payload(
     };
     let nominal_err = err(nominal_i, nominal_m);
     let est_err = err(i_est, m_est);
-    let accepted = i_est > 0.0
-        && m_est >= 0.0
-        && nominal_err > p.tau_e_threshold_nm
-        && est_err < nominal_err;
+    let accepted = i_est > 0.0 && m_est >= 0.0 && nominal_err - est_err > p.tau_e_threshold_nm;
     let (inertia, mass) = if accepted {
         (
             nominal_i + p.c_f * (i_est - nominal_i),

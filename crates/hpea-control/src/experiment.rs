@@ -193,11 +193,19 @@ pub fn track(
         ));
     }
     if !(options.settle_s.is_finite() && options.settle_s >= 0.0) {
-        return Err(ControlError::invalid("settle_s", options.settle_s, "a finite number >= 0"));
+        return Err(ControlError::invalid(
+            "settle_s",
+            options.settle_s,
+            "a finite number >= 0",
+        ));
     }
     let duration = options.duration_s.unwrap_or(trajectory.duration_s());
     if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
-        return Err(ControlError::invalid("duration_s", duration, "a number in (0, 3600] s"));
+        return Err(ControlError::invalid(
+            "duration_s",
+            duration,
+            "a number in (0, 3600] s",
+        ));
     }
     let (lo, hi) = trajectory.angle_range_rad();
     let (min_rad, max_rad) = setup.plant.cylinders.angle_limits_rad();
@@ -216,7 +224,11 @@ pub fn track(
     plant_params.mechanics.payload_mass_kg *= 1.0 + f;
     let mut ctrl_params = setup.controller.clone();
     ctrl_params.motor_enabled = options.mode == Mode::Hybrid;
-    let mut ctrl = Controller::new(&ctrl_params, &plant_params, setup.valves.clone().into_array())?;
+    let mut ctrl = Controller::new(
+        &ctrl_params,
+        &plant_params,
+        setup.valves.clone().into_array(),
+    )?;
     let start = trajectory.start_angle_rad();
     let mut plant = Plant::at_rest(&plant_params, start)?;
     let period = ctrl_params.period_s;
@@ -233,7 +245,10 @@ pub fn track(
     };
 
     // Settle at the start angle.
-    let hold = Trajectory::from_segments(start, &[crate::trajectory::Segment::Dwell { duration_s: 1.0 }])?;
+    let hold = Trajectory::from_segments(
+        start,
+        &[crate::trajectory::Segment::Dwell { duration_s: 1.0 }],
+    )?;
     let settle_n = (options.settle_s / period).round() as usize;
     run_loop(&mut plant, &mut ctrl, &hold, 0.0, settle_n, |_, _, _, _| {})?;
 
@@ -245,46 +260,53 @@ pub fn track(
     let (mut tm2, mut tp2) = (0.0_f64, 0.0_f64);
     let mut trace = options.record_trace.then(TrackingTrace::default);
     let q = 2.0 * std::f64::consts::PI / plant_params.sensors.encoder_counts_per_rev;
-    run_loop(&mut plant, &mut ctrl, trajectory, 0.0, n, |t, sp, pl, cmd| {
-        let st = pl.state();
-        let sensed = (st.theta_rad / q).round() * q;
-        // Error at the end of the sample interval against the setpoint there.
-        let t_end = t + period;
-        let sp_end = trajectory.at(t_end);
-        let e = sensed - sp_end.angle_rad;
-        e2 += e * e;
-        emax = emax.max(e.abs());
-        for (i, &(a, b)) in dwell.iter().enumerate() {
-            if t_end > a && t_end <= b {
-                dwell_sum[i].0 += e.abs();
-                dwell_sum[i].1 += 1;
+    run_loop(
+        &mut plant,
+        &mut ctrl,
+        trajectory,
+        0.0,
+        n,
+        |t, sp, pl, cmd| {
+            let st = pl.state();
+            let sensed = (st.theta_rad / q).round() * q;
+            // Error at the end of the sample interval against the setpoint there.
+            let t_end = t + period;
+            let sp_end = trajectory.at(t_end);
+            let e = sensed - sp_end.angle_rad;
+            e2 += e * e;
+            emax = emax.max(e.abs());
+            for (i, &(a, b)) in dwell.iter().enumerate() {
+                if t_end > a && t_end <= b {
+                    dwell_sum[i].0 += e.abs();
+                    dwell_sum[i].1 += 1;
+                }
             }
-        }
-        for (p, pd) in [(st.p1_pa, cmd.desired_p1_pa), (st.p2_pa, cmd.desired_p2_pa)] {
-            let d = p - pd;
-            pe2 += d * d;
-            pemax = pemax.max(d.abs());
-            pn += 1;
-        }
-        let out = pl.outputs();
-        tm2 += out.motor_torque_nm * out.motor_torque_nm;
-        tp2 += out.pneumatic_torque_nm * out.pneumatic_torque_nm;
-        if let Some(tr) = trace.as_mut() {
-            tr.time_s.push(t_end);
-            tr.desired_angle_rad.push(sp_end.angle_rad);
-            tr.sensed_angle_rad.push(sensed);
-            tr.angle_rad.push(st.theta_rad);
-            tr.pneumatic_torque_nm.push(out.pneumatic_torque_nm);
-            tr.motor_torque_nm.push(out.motor_torque_nm);
-            tr.p1_pa.push(st.p1_pa);
-            tr.p2_pa.push(st.p2_pa);
-            tr.desired_p1_pa.push(cmd.desired_p1_pa);
-            tr.desired_p2_pa.push(cmd.desired_p2_pa);
-            tr.duty_cg1.push(cmd.duty_cg1);
-            tr.duty_cg2.push(cmd.duty_cg2);
-        }
-        let _ = sp;
-    })?;
+            for (p, pd) in [(st.p1_pa, cmd.desired_p1_pa), (st.p2_pa, cmd.desired_p2_pa)] {
+                let d = p - pd;
+                pe2 += d * d;
+                pemax = pemax.max(d.abs());
+                pn += 1;
+            }
+            let out = pl.outputs();
+            tm2 += out.motor_torque_nm * out.motor_torque_nm;
+            tp2 += out.pneumatic_torque_nm * out.pneumatic_torque_nm;
+            if let Some(tr) = trace.as_mut() {
+                tr.time_s.push(t_end);
+                tr.desired_angle_rad.push(sp_end.angle_rad);
+                tr.sensed_angle_rad.push(sensed);
+                tr.angle_rad.push(st.theta_rad);
+                tr.pneumatic_torque_nm.push(out.pneumatic_torque_nm);
+                tr.motor_torque_nm.push(out.motor_torque_nm);
+                tr.p1_pa.push(st.p1_pa);
+                tr.p2_pa.push(st.p2_pa);
+                tr.desired_p1_pa.push(cmd.desired_p1_pa);
+                tr.desired_p2_pa.push(cmd.desired_p2_pa);
+                tr.duty_cg1.push(cmd.duty_cg1);
+                tr.duty_cg2.push(cmd.duty_cg2);
+            }
+            let _ = sp;
+        },
+    )?;
     let sse = (!dwell.is_empty()).then(|| {
         dwell_sum
             .iter()
@@ -360,7 +382,11 @@ pub fn pressure_tracking(
         return Err(ControlError::invalid("chamber group", group, "1 or 2"));
     }
     if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0) {
-        return Err(ControlError::invalid("duration_s", duration_s, "a number in (0, 3600] s"));
+        return Err(ControlError::invalid(
+            "duration_s",
+            duration_s,
+            "a number in (0, 3600] s",
+        ));
     }
     let theta = std::f64::consts::FRAC_PI_2;
     let a = &setup.plant.air;
@@ -372,7 +398,11 @@ pub fn pressure_tracking(
     };
     let mut plant = Plant::new(&setup.plant, theta, p1, p2)?;
     plant.lock(Some(theta));
-    let mut ctrl = Controller::new(&setup.controller, &setup.plant, setup.valves.clone().into_array())?;
+    let mut ctrl = Controller::new(
+        &setup.controller,
+        &setup.plant,
+        setup.valves.clone().into_array(),
+    )?;
     let period = setup.controller.period_s;
     let steps = (period / setup.plant.integration.dt_s).round() as usize;
     let n = (duration_s / period).round() as usize;
@@ -387,9 +417,17 @@ pub fn pressure_tracking(
         let u = ctrl.pressure_only_update(idx, fig8_desired_pressure(t), sensed, theta);
         saturated |= u <= 0.0 || u >= 1.0;
         plant.set_inputs(if group == 1 {
-            Inputs { duty_cg1: u, duty_cg2: 0.0, motor_command_v: 0.0 }
+            Inputs {
+                duty_cg1: u,
+                duty_cg2: 0.0,
+                motor_command_v: 0.0,
+            }
         } else {
-            Inputs { duty_cg1: 0.0, duty_cg2: u, motor_command_v: 0.0 }
+            Inputs {
+                duty_cg1: 0.0,
+                duty_cg2: u,
+                motor_command_v: 0.0,
+            }
         });
         plant.advance(steps)?;
         let t_end = t + period;

@@ -71,8 +71,9 @@ impl ValveModels {
 
     /// Reads and checks both models from JSON text.
     pub fn from_json(text: &str) -> Result<Self, ControlError> {
-        let m: ValveModels = serde_json::from_str(text)
-            .map_err(|e| ControlError::Fit(crate::inverse_valve::FitError::BadFile(e.to_string())))?;
+        let m: ValveModels = serde_json::from_str(text).map_err(|e| {
+            ControlError::Fit(crate::inverse_valve::FitError::BadFile(e.to_string()))
+        })?;
         m.cg1.validate()?;
         m.cg2.validate()?;
         if m.cg1.chamber_group != 1 || m.cg2.chamber_group != 2 {
@@ -137,9 +138,17 @@ pub fn identification_samples(
         let s = plant.sense();
         sensed.push(if group == 1 { s.p1_pa } else { s.p2_pa });
         let inputs = if group == 1 {
-            Inputs { duty_cg1: level, duty_cg2: 0.0, motor_command_v: 0.0 }
+            Inputs {
+                duty_cg1: level,
+                duty_cg2: 0.0,
+                motor_command_v: 0.0,
+            }
         } else {
-            Inputs { duty_cg1: 0.0, duty_cg2: level, motor_command_v: 0.0 }
+            Inputs {
+                duty_cg1: 0.0,
+                duty_cg2: level,
+                motor_command_v: 0.0,
+            }
         };
         plant.set_inputs(inputs);
         duties.push(level);
@@ -164,7 +173,9 @@ pub fn identification_samples(
         })
         .collect();
     // mdot during sample interval k: from P(k) to P(k+1).
-    let mdot: Vec<f64> = (0..n).map(|k| v * (p_true[k + 1] - p_true[k]) / t / krt).collect();
+    let mdot: Vec<f64> = (0..n)
+        .map(|k| v * (p_true[k + 1] - p_true[k]) / t / krt)
+        .collect();
     let mut samples = Vec::with_capacity(n.saturating_sub(2));
     for k in 1..n.saturating_sub(1) {
         samples.push(ValveSample {

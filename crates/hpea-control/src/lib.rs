@@ -11,6 +11,6 @@ pub mod trajectory;
 
 pub use controller::{Command, Controller, ControllerParams};
 pub use error::ControlError;
-pub use identify::{identify_valves, IdentificationParams, ValveModels};
 pub use estimator::{EstimatorParams, PayloadEstimate};
 pub use experiment::{pressure_tracking, track, ClosedLoop, Mode, TrackingOptions, TrackingResult};
+pub use identify::{identify_valves, IdentificationParams, ValveModels};

@@ -24,7 +24,9 @@ impl MotorMap {
         for w in points.windows(2) {
             let ((u0, t0), (u1, t1)) = (w[0], w[1]);
             if !(u1.is_finite() && t1.is_finite() && u1 > u0 && t1 >= t0) {
-                return Err(bad("finite points with strictly increasing commands and non-decreasing torques"));
+                return Err(bad(
+                    "finite points with strictly increasing commands and non-decreasing torques",
+                ));
             }
         }
         if points[points.len() - 1].1 <= 0.0 {

@@ -113,7 +113,12 @@ impl Plant {
     }
 
     /// A plant at rest at `theta0_rad` with the given chamber pressures.
-    pub fn new(params: &PlantParams, theta0_rad: f64, p1_pa: f64, p2_pa: f64) -> Result<Self, PlantError> {
+    pub fn new(
+        params: &PlantParams,
+        theta0_rad: f64,
+        p1_pa: f64,
+        p2_pa: f64,
+    ) -> Result<Self, PlantError> {
         params.validate()?;
         let limits = params.cylinders.angle_limits_rad();
         if !(theta0_rad.is_finite() && theta0_rad >= limits.0 && theta0_rad <= limits.1) {
@@ -124,7 +129,10 @@ impl Plant {
             ));
         }
         let a = &params.air;
-        for (name, p) in [("initial CG1 pressure", p1_pa), ("initial CG2 pressure", p2_pa)] {
+        for (name, p) in [
+            ("initial CG1 pressure", p1_pa),
+            ("initial CG2 pressure", p2_pa),
+        ] {
             if !(p.is_finite() && p >= a.atmospheric_pressure_pa && p <= a.supply_pressure_pa) {
                 return Err(PlantError::invalid(
                     name,
@@ -263,10 +271,7 @@ impl Plant {
         let exhaust = iso6358_mass_flow_kg_per_s(v, p, a.atmospheric_pressure_pa, t);
         match open {
             None => (u * supply, (1.0 - u) * exhaust),
-            Some((s, e)) => (
-                if s { supply } else { 0.0 },
-                if e { exhaust } else { 0.0 },
-            ),
+            Some((s, e)) => (if s { supply } else { 0.0 }, if e { exhaust } else { 0.0 }),
         }
     }
 
@@ -300,7 +305,8 @@ impl Plant {
             } => {
                 let tm = st.time_s + 0.5 * dt;
                 let per = self.p.valves.pwm_period_s;
-                let o = |i: usize| self.valves[i].is_open(tm, per, opening_delay_s, closing_delay_s);
+                let o =
+                    |i: usize| self.valves[i].is_open(tm, per, opening_delay_s, closing_delay_s);
                 (Some((o(0), o(1))), Some((o(2), o(3))))
             }
         };
@@ -319,7 +325,8 @@ impl Plant {
             .motor
             .torque_nm(self.inputs.motor_command_v)
             .clamp(-self.p.motor.peak_torque_nm, self.p.motor.peak_torque_nm);
-        let tau_g = m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * st.theta_rad.sin();
+        let tau_g =
+            m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * st.theta_rad.sin();
         let net = tau_m + tau_p - tau_g;
         let w = st.omega_rad_per_s;
         let mut omega;

@@ -150,7 +150,14 @@ mod tests {
     fn open_fraction(valve: &PwmValve, t0: f64, period: f64, d_on: f64, d_off: f64) -> f64 {
         let n = 10_000;
         (0..n)
-            .filter(|i| valve.is_open(t0 + period * (*i as f64 + 0.5) / n as f64, period, d_on, d_off))
+            .filter(|i| {
+                valve.is_open(
+                    t0 + period * (*i as f64 + 0.5) / n as f64,
+                    period,
+                    d_on,
+                    d_off,
+                )
+            })
             .count() as f64
             / n as f64
     }

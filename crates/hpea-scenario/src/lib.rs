@@ -28,12 +28,14 @@
 
 use std::path::Path;
 
+use hpea_control::{ControllerParams, EstimatorParams, IdentificationParams};
 use hpea_impact::params::{
     ContactParams, ElectricParams, HybridParams, LinkParams, PayloadParams, PneumaticParams,
     SimulationParams,
 };
 use hpea_impact::{Actuator, ImpactError, ImpactParams, ImpactResult};
 use hpea_iso15066::{check_peak_force, BodyRegion, ContactType, ForceCheck, IsoError, Verdict};
+use hpea_plant::PlantParams;
 use serde::{Deserialize, Serialize};
 
 /// Why a scenario could not be used.
@@ -67,6 +69,29 @@ pub enum ScenarioError {
     /// The ISO check could not be made (e.g. a non-finite force).
     #[error("ISO/TS 15066 check: {0}")]
     Iso(#[from] IsoError),
+    /// A plant or controller value is out of range.
+    #[error("scenario {origin}: {message}")]
+    InvalidHpea {
+        /// File name or `<built-in>`.
+        origin: String,
+        /// The offending field (prefixed by its section), value and allowed range.
+        message: String,
+    },
+}
+
+/// The full HPEA (sections IV-VI, VIII): plant, controller, payload estimator and valve
+/// identification; `[plant]`, `[controller]`, `[estimator]`, `[identification]` in a
+/// scenario file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HpeaParams {
+    /// The simulated actuator.
+    pub plant: PlantParams,
+    /// The controller (Table 4).
+    pub controller: ControllerParams,
+    /// The offline payload estimator.
+    pub estimator: EstimatorParams,
+    /// The inverse valve identification.
+    pub identification: IdentificationParams,
 }
 
 /// Descriptive fields of a scenario, carried into results and reports.
@@ -135,6 +160,10 @@ struct ScenarioFile {
     electric: ElectricParams,
     pneumatic: PneumaticParams,
     hybrid: HybridParams,
+    plant: PlantParams,
+    controller: ControllerParams,
+    estimator: EstimatorParams,
+    identification: IdentificationParams,
 }
 
 /// A loaded scenario: descriptive fields, the check to apply and the parameters.
@@ -148,6 +177,8 @@ pub struct Scenario {
     pub check: CheckSpec,
     /// The physics parameters (validated by [`Scenario::validated_params`]).
     pub params: ImpactParams,
+    /// The full HPEA's parameters (validated by [`Scenario::validated_hpea`]).
+    pub hpea: HpeaParams,
 }
 
 /// The ISO/TS 15066 verdict on one simulated impact.
@@ -168,6 +199,7 @@ impl Scenario {
             meta: ScenarioMeta::default(),
             check: CheckSpec::default(),
             params: ImpactParams::paper(),
+            hpea: HpeaParams::default(),
         }
     }
 
@@ -190,8 +222,15 @@ impl Scenario {
                 pneumatic: file.pneumatic,
                 hybrid: file.hybrid,
             },
+            hpea: HpeaParams {
+                plant: file.plant,
+                controller: file.controller,
+                estimator: file.estimator,
+                identification: file.identification,
+            },
         };
         scenario.validated_params()?;
+        scenario.validated_hpea()?;
         Ok(scenario)
     }
 
@@ -223,6 +262,23 @@ impl Scenario {
             hpea_impact::ContactPointModel::new(&self.params, a).map_err(invalid)?;
         }
         Ok(&self.params)
+    }
+
+    /// Checks the plant and controller values (sections prefixed to the field names).
+    pub fn validated_hpea(&self) -> Result<&HpeaParams, ScenarioError> {
+        let invalid = |message: String| ScenarioError::InvalidHpea {
+            origin: self.origin.clone(),
+            message,
+        };
+        self.hpea
+            .plant
+            .validate()
+            .map_err(|e| invalid(format!("[plant] {e}")))?;
+        self.hpea
+            .controller
+            .validate()
+            .map_err(|e| invalid(format!("[controller] {e}")))?;
+        Ok(&self.hpea)
     }
 
     /// The ISO/TS 15066 check of one simulated impact against this scenario's region and

@@ -71,6 +71,36 @@ pub enum Check {
     AnnexAEnergy,
     /// The linear pneumatic model's tracking error grows in free space.
     FreeSpaceInstability,
+    /// Table 5: RMS tracking error of a trajectory and mode (deg).
+    TrackingRmse,
+    /// Table 5: largest absolute tracking error (deg).
+    TrackingMaxError,
+    /// Table 5: steady-state error (deg).
+    TrackingSteadyStateError,
+    /// Relative RMSE reduction of the hybrid against pneumatic-only, `1 - hybrid/pneumatic`.
+    HybridRmseReduction,
+    /// The 0.045 deg step of trajectory 4 as tracked (deg).
+    StepTracked,
+    /// Table 6: RMSE with the estimator on divided by RMSE with it off.
+    EstimatorRmseRatio,
+    /// Fig. 8: pressure RMSE in % of the largest desired pressure.
+    PressureRmsePercent,
+    /// Fig. 8: pressure RMSE (Pa).
+    PressureRmse,
+    /// Fig. 8: largest pressure error (Pa).
+    PressureMaxError,
+    /// Inverse valve fit RMSE (% of the duty range) of a chamber group.
+    ValveFitRmse,
+}
+
+/// One-sided comparison for cases whose reference is a bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Bound {
+    /// Pass when value >= reference.
+    AtLeast,
+    /// Pass when value <= reference.
+    AtMost,
 }
 
 /// One reference case.
@@ -108,6 +138,16 @@ pub struct Case {
     pub body_region: Option<BodyRegion>,
     /// For Annex A cases.
     pub robot_mass_kg: Option<f64>,
+    /// For tracking cases.
+    pub trajectory: Option<hpea_control::trajectory::TrajectoryKind>,
+    /// For tracking cases: pneumatic or hybrid.
+    pub mode: Option<hpea_control::Mode>,
+    /// For payload cases (Table 6).
+    pub payload_inertia_change: Option<f64>,
+    /// Chamber group for valve and pressure cases.
+    pub chamber_group: Option<u8>,
+    /// A one-sided reference.
+    pub bound: Option<Bound>,
 }
 
 fn yes() -> bool {
@@ -270,6 +310,8 @@ pub fn run_case(case: &Case) -> Outcome {
 fn tolerance_text(case: &Case) -> String {
     match (case.tolerance_abs, case.tolerance_rel) {
         _ if !case.gate => "reported".into(),
+        _ if case.bound == Some(Bound::AtLeast) => ">= reference".into(),
+        _ if case.bound == Some(Bound::AtMost) => "<= reference".into(),
         (Some(a), Some(r)) => format!("±{a} or ±{}%", r * 100.0),
         (Some(a), None) => format!("±{a}"),
         (None, Some(r)) => format!("±{}%", r * 100.0),
@@ -299,6 +341,23 @@ fn compare(case: &Case, value: f64, reference: Option<f64>, detail: &mut String)
     }
     if !case.gate {
         return Status::Info;
+    }
+    match case.bound {
+        Some(Bound::AtLeast) => {
+            return if value >= reference {
+                Status::Pass
+            } else {
+                Status::Fail
+            }
+        }
+        Some(Bound::AtMost) => {
+            return if value <= reference {
+                Status::Pass
+            } else {
+                Status::Fail
+            }
+        }
+        None => {}
     }
     let ok_abs = case.tolerance_abs.is_some_and(|a| diff.abs() <= a);
     let ok_rel = case
@@ -345,6 +404,80 @@ fn closed_form_params() -> ImpactParams {
         viscous_nm_s_per_rad: 0.0,
     };
     p
+}
+
+/// The closed loop of the HPEA with inverse valve models identified once per process.
+fn hpea_setup() -> Result<&'static hpea_control::ClosedLoop, String> {
+    static SETUP: std::sync::OnceLock<Result<hpea_control::ClosedLoop, String>> =
+        std::sync::OnceLock::new();
+    SETUP
+        .get_or_init(|| {
+            let plant = hpea_plant::PlantParams::paper();
+            let valves = hpea_control::identify_valves(&plant, &Default::default())
+                .map_err(|e| e.to_string())?;
+            Ok(hpea_control::ClosedLoop {
+                plant,
+                controller: Default::default(),
+                valves,
+            })
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+/// A tracking run, computed once per process for each distinct set of options.
+fn tracked(
+    kind: hpea_control::trajectory::TrajectoryKind,
+    mode: hpea_control::Mode,
+    payload_inertia_change: f64,
+    estimator: bool,
+) -> Result<hpea_control::TrackingResult, String> {
+    type Key = (String, &'static str, u64, bool);
+    static CACHE: std::sync::OnceLock<
+        std::sync::Mutex<std::collections::BTreeMap<Key, hpea_control::TrackingResult>>,
+    > = std::sync::OnceLock::new();
+    let key = (
+        kind.name().to_string(),
+        mode.name(),
+        payload_inertia_change.to_bits(),
+        estimator,
+    );
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(r) = cache.lock().map_err(|e| e.to_string())?.get(&key) {
+        return Ok(r.clone());
+    }
+    let setup = hpea_setup()?;
+    let r = hpea_control::track(
+        setup,
+        &hpea_control::trajectory::Trajectory::new(kind),
+        &hpea_control::TrackingOptions {
+            mode,
+            payload_inertia_change,
+            estimator: estimator.then(Default::default),
+            record_trace: true,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    cache
+        .lock()
+        .map_err(|e| e.to_string())?
+        .insert(key, r.clone());
+    Ok(r)
+}
+
+fn fig8(group: u8) -> Result<hpea_control::experiment::PressureTrackingResult, String> {
+    hpea_control::pressure_tracking(hpea_setup()?, group, 8.0, false).map_err(|e| e.to_string())
+}
+
+fn need_tracking(
+    case: &Case,
+) -> Result<(hpea_control::trajectory::TrajectoryKind, hpea_control::Mode), String> {
+    Ok((
+        case.trajectory
+            .ok_or_else(|| format!("case `{}` needs `trajectory`", case.id))?,
+        case.mode.unwrap_or(hpea_control::Mode::Hybrid),
+    ))
 }
 
 fn compute(case: &Case) -> Result<Value, String> {
@@ -518,6 +651,127 @@ fn compute(case: &Case) -> Result<Value, String> {
                     "max |x_r - x_d|: {early:.3e} m in the first {span} s, {late:.3e} m in the last {span} s of {:.1} s",
                     r.window_s
                 ),
+            ))
+        }
+        Check::TrackingRmse | Check::TrackingMaxError | Check::TrackingSteadyStateError => {
+            let (kind, mode) = need_tracking(case)?;
+            let f = case.payload_inertia_change.unwrap_or(0.0);
+            let r = tracked(kind, mode, f, false)?;
+            let detail = format!(
+                "{} {}, {:.1} s: RMSE {:.4} deg, MaxAE {:.4} deg, SSE {}",
+                kind,
+                mode.name(),
+                r.duration_s,
+                r.rmse_deg,
+                r.max_abs_error_deg,
+                r.steady_state_error_deg
+                    .map_or("-".to_string(), |e| format!("{e:.4} deg"))
+            );
+            let v = match case.check {
+                Check::TrackingRmse => r.rmse_deg,
+                Check::TrackingMaxError => r.max_abs_error_deg,
+                _ => r
+                    .steady_state_error_deg
+                    .ok_or("this trajectory has no dwell")?,
+            };
+            Ok(Value::Number(v, detail))
+        }
+        Check::HybridRmseReduction => {
+            let (kind, _) = need_tracking(case)?;
+            let p = tracked(kind, hpea_control::Mode::Pneumatic, 0.0, false)?;
+            let h = tracked(kind, hpea_control::Mode::Hybrid, 0.0, false)?;
+            Ok(Value::Number(
+                1.0 - h.rmse_deg / p.rmse_deg,
+                format!(
+                    "{kind}: RMSE pneumatic {:.4} deg, hybrid {:.4} deg",
+                    p.rmse_deg, h.rmse_deg
+                ),
+            ))
+        }
+        Check::StepTracked => {
+            let (kind, mode) = need_tracking(case)?;
+            let r = tracked(kind, mode, 0.0, false)?;
+            let traj = hpea_control::trajectory::Trajectory::new(kind);
+            let (a, b) = traj.step_window().ok_or("this trajectory has no step")?;
+            let tr = r.trace.as_ref().ok_or("no trace")?;
+            // Mean sensed angle over the 0.5 s before the step and over the last 0.5 s of
+            // the dwell after it.
+            let mean = |lo: f64, hi: f64| {
+                let v: Vec<f64> = tr
+                    .time_s
+                    .iter()
+                    .zip(&tr.sensed_angle_rad)
+                    .filter(|(t, _)| **t > lo && **t <= hi)
+                    .map(|(_, x)| *x)
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            };
+            let count_rad =
+                2.0 * std::f64::consts::PI / hpea_setup()?.plant.sensors.encoder_counts_per_rev;
+            let step_rad = mean(b - 0.5, b) - mean(a - 0.5, a);
+            Ok(Value::Number(
+                step_rad / count_rad,
+                format!(
+                    "{} {}: mean sensed angle over the last 0.5 s after minus the 0.5 s before the step = {:.4} deg",
+                    kind,
+                    mode.name(),
+                    step_rad.to_degrees()
+                ),
+            ))
+        }
+        Check::EstimatorRmseRatio => {
+            let (kind, mode) = need_tracking(case)?;
+            let f = case
+                .payload_inertia_change
+                .ok_or("needs `payload_inertia_change`")?;
+            let off = tracked(kind, mode, f, false)?;
+            let on = tracked(kind, mode, f, true)?;
+            let est = on.payload_estimate.as_ref();
+            Ok(Value::Number(
+                on.rmse_deg / off.rmse_deg,
+                format!(
+                    "payload inertia {:+.1} %: RMSE off {:.4} deg (MaxAE {:.4}), on {:.4} deg (MaxAE {:.4}); estimate m_p = {:.3} kg, I_total = {:.3} kg m^2, accepted {}",
+                    f * 100.0,
+                    off.rmse_deg,
+                    off.max_abs_error_deg,
+                    on.rmse_deg,
+                    on.max_abs_error_deg,
+                    est.map_or(f64::NAN, |e| e.raw_payload_mass_kg),
+                    est.map_or(f64::NAN, |e| e.raw_inertia_kg_m2),
+                    est.is_some_and(|e| e.accepted)
+                ),
+            ))
+        }
+        Check::PressureRmsePercent | Check::PressureRmse | Check::PressureMaxError => {
+            let g = case.chamber_group.unwrap_or(1);
+            let r = fig8(g)?;
+            let detail = format!(
+                "CG{g}, arm fixed at 90 deg: RMSE {:.2} kPa ({:.2} %), MaxAE {:.2} kPa ({:.2} %) of max P_d {:.0} kPa; duty saturated: {}",
+                r.rmse_pa / 1e3,
+                r.rmse_percent_of_max,
+                r.max_abs_error_pa / 1e3,
+                r.max_abs_error_percent_of_max,
+                r.max_desired_pa / 1e3,
+                r.duty_saturated
+            );
+            let v = match case.check {
+                Check::PressureRmsePercent => r.rmse_percent_of_max,
+                Check::PressureRmse => r.rmse_pa,
+                _ => r.max_abs_error_pa,
+            };
+            Ok(Value::Number(v, detail))
+        }
+        Check::ValveFitRmse => {
+            let g = case.chamber_group.unwrap_or(1);
+            let setup = hpea_setup()?;
+            let m = if g == 1 {
+                &setup.valves.cg1
+            } else {
+                &setup.valves.cg2
+            };
+            Ok(Value::Number(
+                m.fit_rmse_percent,
+                format!("{} samples, orders A=1, B=3, G=3", m.samples),
             ))
         }
         Check::DtHalving => {
