@@ -6,6 +6,7 @@
 //! simulation that went non-finite. Bad input never yields a result.
 
 mod output;
+mod track;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -36,6 +37,10 @@ struct Cli {
 enum Command {
     /// Simulate a constrained impact and check it against ISO/TS 15066.
     Impact(Box<ImpactArgs>),
+    /// Closed-loop position tracking with the full HPEA plant and controller (Table 5-6).
+    Track(Box<track::TrackArgs>),
+    /// Identify and fit the inverse valve models (section VIII-A).
+    IdentifyValves(track::IdentifyArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -45,13 +50,13 @@ enum Command {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-enum ValidateFormat {
+pub(crate) enum ValidateFormat {
     Table,
     Json,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Format {
+pub(crate) enum Format {
     Table,
     Json,
     Csv,
@@ -127,19 +132,19 @@ struct ImpactArgs {
 }
 
 /// An error and the exit status it maps to.
-struct Failure {
+pub(crate) struct Failure {
     message: String,
     status: u8,
 }
 
 impl Failure {
-    fn input(message: impl std::fmt::Display) -> Self {
+    pub(crate) fn input(message: impl std::fmt::Display) -> Self {
         Failure {
             message: message.to_string(),
             status: 2,
         }
     }
-    fn output(message: impl std::fmt::Display) -> Self {
+    pub(crate) fn output(message: impl std::fmt::Display) -> Self {
         Failure {
             message: message.to_string(),
             status: 1,
@@ -152,6 +157,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => default_run(),
         Some(Command::Impact(args)) => impact(&args),
+        Some(Command::Track(args)) => track::track(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::IdentifyValves(args)) => track::identify(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     match result {
@@ -257,7 +264,11 @@ fn impact(args: &ImpactArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn check_extension(path: Option<&Path>, flag: &str, allowed: &[&str]) -> Result<(), Failure> {
+pub(crate) fn check_extension(
+    path: Option<&Path>,
+    flag: &str,
+    allowed: &[&str],
+) -> Result<(), Failure> {
     let Some(path) = path else {
         return Ok(());
     };

@@ -352,8 +352,21 @@ pub struct PressureTrackingResult {
     pub max_abs_error_percent_of_max: f64,
     /// Whether the duty saturated at 0 or 1.
     pub duty_saturated: bool,
-    /// Trace: time, desired and sensed-true pressure, duty.
-    pub trace: Option<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// Trace, when asked for.
+    pub trace: Option<PressureTrace>,
+}
+
+/// Trace of the Fig. 8 experiment, one row per controller sample.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PressureTrace {
+    /// Time.
+    pub time_s: Vec<f64>,
+    /// Desired pressure.
+    pub desired_pa: Vec<f64>,
+    /// True pressure.
+    pub pressure_pa: Vec<f64>,
+    /// Supply-valve duty.
+    pub duty: Vec<f64>,
 }
 
 /// The desired pressure of the Fig. 8 experiment: a smooth swing between 150 and 630 kPa
@@ -409,7 +422,7 @@ pub fn pressure_tracking(
     let idx = usize::from(group - 1);
     let (mut e2, mut emax, mut pmax) = (0.0_f64, 0.0_f64, 0.0_f64);
     let mut saturated = false;
-    let mut trace = record_trace.then(|| (Vec::new(), Vec::new(), Vec::new(), Vec::new()));
+    let mut trace = record_trace.then(PressureTrace::default);
     for k in 0..n {
         let t = k as f64 * period;
         let s = plant.sense();
@@ -439,10 +452,10 @@ pub fn pressure_tracking(
         emax = emax.max(e.abs());
         pmax = pmax.max(pd);
         if let Some(tr) = trace.as_mut() {
-            tr.0.push(t_end);
-            tr.1.push(pd);
-            tr.2.push(p);
-            tr.3.push(u);
+            tr.time_s.push(t_end);
+            tr.desired_pa.push(pd);
+            tr.pressure_pa.push(p);
+            tr.duty.push(u);
         }
     }
     let rmse = rms(e2, n);

@@ -37,6 +37,9 @@ pub fn iso6358_mass_flow_kg_per_s(v: &ValveParams, p_up: f64, p_down: f64, t_up_
     }
 }
 
+/// Two half-open time intervals `[lo, hi)`.
+type Pieces = [(f64, f64); 2];
+
 /// Opening of one valve over time under PWM, for explicit switching.
 ///
 /// The command of period `k` is open on `[k T, k T + w_k)` (supply valve, `w = u T`) or on
@@ -75,7 +78,7 @@ impl PwmValve {
 
     /// The command's open and closed pieces over the previous and the current period,
     /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`).
-    fn pieces(&self, period_s: f64) -> ([(f64, f64); 2], [(f64, f64); 2]) {
+    fn pieces(&self, period_s: f64) -> (Pieces, Pieces) {
         let s0 = self.period_start_s;
         let s1 = s0 - period_s;
         let (w0, w1) = (self.duty[0] * period_s, self.duty[1] * period_s);
@@ -93,7 +96,7 @@ impl PwmValve {
     /// one period, which `PlantParams::validate` checks).
     fn command_over(&self, a: f64, b: f64, period_s: f64, any: bool) -> bool {
         let (open, closed) = self.pieces(period_s);
-        let hits = |set: &[(f64, f64); 2]| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
+        let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
         if any {
             hits(&open)
         } else {
