@@ -41,6 +41,8 @@ enum Command {
     Track(Box<track::TrackArgs>),
     /// Identify and fit the inverse valve models (section VIII-A).
     IdentifyValves(track::IdentifyArgs),
+    /// Pressure control of one chamber group with the arm fixed (Fig. 8).
+    PressureTrack(track::PressureArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -159,6 +161,7 @@ fn main() -> ExitCode {
         Some(Command::Impact(args)) => impact(&args),
         Some(Command::Track(args)) => track::track(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::IdentifyValves(args)) => track::identify(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::PressureTrack(args)) => track::pressure(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     match result {

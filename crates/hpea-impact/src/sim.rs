@@ -121,10 +121,9 @@ pub struct ImpactResult {
 
 /// Held controller outputs and the parameters the force law needs, reduced to numbers.
 struct Forces {
-    actuator: Actuator,
     k_hc: f64,
-    m_arm: f64,
-    m_piston: f64,
+    inv_m_arm: f64,
+    inv_m_piston: f64,
     k_air: f64,
     f_k: f64,
     f_s: f64,
@@ -157,30 +156,130 @@ impl Forces {
     }
 
     /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
-    /// hybrid motor force.
+    /// hybrid motor force. `PNEUMATIC` selects eqs. 42-44 (air spring and piston mass).
     #[inline(always)]
-    fn eval(&self, x_r: f64, v_r: f64, x_p: f64, f_act: f64, f_m: f64) -> Eval {
+    fn eval<const PNEUMATIC: bool>(
+        &self,
+        x_r: f64,
+        v_r: f64,
+        x_p: f64,
+        f_act: f64,
+        f_m: f64,
+    ) -> Eval {
         let f_i = if x_r > 0.0 { self.k_hc * x_r } else { 0.0 };
-        match self.actuator {
-            Actuator::Electric => {
-                let f_f = self.friction(v_r, f_act - f_i);
-                Eval {
-                    a_r: (f_act - f_f - f_i) / self.m_arm,
-                    a_p: 0.0,
-                    f_i,
-                    f_f,
-                }
+        if PNEUMATIC {
+            let f_spring = self.k_air * (x_p - x_r);
+            let f_cont = f_spring + f_m;
+            let f_f = self.friction(v_r, f_cont - f_i);
+            Eval {
+                a_r: (f_cont - f_f - f_i) * self.inv_m_arm,
+                a_p: (f_act - f_spring) * self.inv_m_piston,
+                f_i,
+                f_f,
             }
-            Actuator::Pneumatic | Actuator::Hybrid => {
-                let f_spring = self.k_air * (x_p - x_r);
-                let f_cont = f_spring + f_m;
-                let f_f = self.friction(v_r, f_cont - f_i);
-                Eval {
-                    a_r: (f_cont - f_f - f_i) / self.m_arm,
-                    a_p: (f_act - f_spring) / self.m_piston,
-                    f_i,
-                    f_f,
-                }
+        } else {
+            let f_f = self.friction(v_r, f_act - f_i);
+            Eval {
+                a_r: (f_act - f_f - f_i) * self.inv_m_arm,
+                a_p: 0.0,
+                f_i,
+                f_f,
+            }
+        }
+    }
+
+    fn eval_for(&self, pneumatic: bool, st: &State, f_act: f64, f_m: f64) -> Eval {
+        if pneumatic {
+            self.eval::<true>(st.x_r, st.v_r, st.x_p, f_act, f_m)
+        } else {
+            self.eval::<false>(st.x_r, st.v_r, st.x_p, f_act, f_m)
+        }
+    }
+
+    /// Velocity-Verlet steps `n0..n1` with the actuator forces held, updating the state and
+    /// the contact bookkeeping. Kept out of line so the hot loop holds its state in
+    /// registers; no controller events happen inside a segment.
+    #[inline(never)]
+    fn segment<const PNEUMATIC: bool>(
+        &self,
+        st: &mut State,
+        obs: &mut Observer,
+        held: (f64, f64),
+        steps: (u64, u64),
+        dt: f64,
+    ) {
+        let (f_act, f_m) = held;
+        let half_dt = 0.5 * dt;
+        let mut s = *st;
+        for n in steps.0..steps.1 {
+            // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
+            // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
+            let x_prev = s.x_r;
+            let vh_r = s.v_r + s.ev.a_r * half_dt;
+            s.x_r += vh_r * dt;
+            let v_pred = vh_r + s.ev.a_r * half_dt;
+            let mut vh_p = 0.0;
+            if PNEUMATIC {
+                vh_p = s.v_p + s.ev.a_p * half_dt;
+                s.x_p += vh_p * dt;
+            }
+            let next = self.eval::<PNEUMATIC>(s.x_r, v_pred, s.x_p, f_act, f_m);
+            s.v_r = vh_r + next.a_r * half_dt;
+            if PNEUMATIC {
+                s.v_p = vh_p + next.a_p * half_dt;
+            }
+            s.ev = next;
+            obs.observe(n as f64 * dt, dt, x_prev, s.x_r, next.f_i);
+        }
+        *st = s;
+    }
+}
+
+/// The integrated state: positions, velocities and the accelerations at the current step.
+#[derive(Clone, Copy)]
+struct State {
+    x_r: f64,
+    v_r: f64,
+    x_p: f64,
+    v_p: f64,
+    ev: Eval,
+}
+
+/// Contact bookkeeping.
+#[derive(Clone, Copy, Default)]
+struct Observer {
+    peak: f64,
+    t_peak: f64,
+    first_peak: f64,
+    t_first_peak: f64,
+    contact_made: bool,
+    in_contact: bool,
+    lost_time: Option<f64>,
+    contacts: u32,
+}
+
+impl Observer {
+    /// Records the step from `t` to `t + dt` that moved the arm from `x_prev` to `x`.
+    #[inline(always)]
+    fn observe(&mut self, t: f64, dt: f64, x_prev: f64, x: f64, f_i: f64) {
+        if x > 0.0 {
+            if !self.in_contact {
+                self.in_contact = true;
+                self.contact_made = true;
+                self.contacts += 1;
+            }
+            if f_i > self.peak {
+                self.peak = f_i;
+                self.t_peak = t + dt;
+            }
+            if self.lost_time.is_none() && f_i > self.first_peak {
+                self.first_peak = f_i;
+                self.t_first_peak = t + dt;
+            }
+        } else if self.in_contact {
+            self.in_contact = false;
+            if self.lost_time.is_none() {
+                self.lost_time = Some(t + dt * x_prev / (x_prev - x));
             }
         }
     }
@@ -253,10 +352,9 @@ pub fn simulate(
     let window_s = n_steps as f64 * dt;
 
     let forces = Forces {
-        actuator,
         k_hc: model.head_cover_stiffness_n_per_m,
-        m_arm: model.arm_mass_kg,
-        m_piston: model.piston_mass_kg.unwrap_or(1.0),
+        inv_m_arm: 1.0 / model.arm_mass_kg,
+        inv_m_piston: 1.0 / model.piston_mass_kg.unwrap_or(1.0),
         k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
         f_k: model.kinetic_friction_n,
         f_s: model.static_friction_n,
@@ -296,16 +394,16 @@ pub fn simulate(
     let x_d0 = -e0;
 
     // State.
-    let mut x_r = 0.0_f64;
-    let mut v_r = v0;
+    let x_r = 0.0_f64;
+    let v_r = v0;
     let (pre_force, _) = ctrl.main(e0, 0.0);
-    let mut x_p = if actuator.is_pneumatic() {
+    let x_p = if actuator.is_pneumatic() {
         // Air spring pre-loaded by the force the actuator delivers before contact.
         x_r + pre_force / forces.k_air
     } else {
         0.0
     };
-    let mut v_p = v0;
+    let v_p = v0;
 
     let n_samples = (n_steps / steps_per_sample + 2) as usize;
     let mut history: Vec<f64> = Vec::with_capacity(if actuator.is_pneumatic() {
@@ -317,17 +415,16 @@ pub fn simulate(
     let mut f_m = 0.0; // held hybrid motor force
     let mut saturated = false;
 
-    let mut ev = forces.eval(x_r, v_r, x_p, f_act, f_m);
-
-    // Observables.
-    let mut peak = 0.0_f64;
-    let mut t_peak = 0.0_f64;
-    let mut first_peak = 0.0_f64;
-    let mut t_first_peak = 0.0_f64;
-    let mut contact_made = false;
-    let mut in_contact = false;
-    let mut lost_time: Option<f64> = None;
-    let mut contacts = 0_u32;
+    let pneumatic = actuator.is_pneumatic();
+    let mut st = State {
+        x_r,
+        v_r,
+        x_p,
+        v_p,
+        ev: Eval::default(),
+    };
+    st.ev = forces.eval_for(pneumatic, &st, f_act, f_m);
+    let mut obs = Observer::default();
 
     let stride = if options.max_trace_rows > 0 {
         ((n_steps as usize + 1).div_ceil(options.max_trace_rows)).max(1) as u64
@@ -341,42 +438,63 @@ pub fn simulate(
             desired_position_m: Vec::with_capacity(rows),
             arm_position_m: Vec::with_capacity(rows),
             arm_velocity_m_per_s: Vec::with_capacity(rows),
-            piston_position_m: Vec::with_capacity(if actuator.is_pneumatic() { rows } else { 0 }),
+            piston_position_m: Vec::with_capacity(if pneumatic { rows } else { 0 }),
             impact_force_n: Vec::with_capacity(rows),
             actuator_force_n: Vec::with_capacity(rows),
             motor_force_n: Vec::with_capacity(rows),
             friction_force_n: Vec::with_capacity(rows),
         }
     });
-    let record = |trace: &mut Option<Trace>, t: f64, x_r, v_r, x_p, ev: &Eval, f_act, f_m| {
+    let record = |trace: &mut Option<Trace>, t: f64, st: &State, f_act, f_m| {
         if let Some(tr) = trace.as_mut() {
             tr.time_s.push(t);
             tr.desired_position_m.push(x_d0 + v0 * t);
-            tr.arm_position_m.push(x_r);
-            tr.arm_velocity_m_per_s.push(v_r);
-            if actuator.is_pneumatic() {
-                tr.piston_position_m.push(x_p);
+            tr.arm_position_m.push(st.x_r);
+            tr.arm_velocity_m_per_s.push(st.v_r);
+            if pneumatic {
+                tr.piston_position_m.push(st.x_p);
             }
-            tr.impact_force_n.push(ev.f_i);
+            tr.impact_force_n.push(st.ev.f_i);
             tr.actuator_force_n.push(f_act);
             tr.motor_force_n.push(f_m);
-            tr.friction_force_n.push(ev.f_f);
+            tr.friction_force_n.push(st.ev.f_f);
         }
     };
-    record(&mut trace, 0.0, x_r, v_r, x_p, &ev, f_act, f_m);
+    record(&mut trace, 0.0, &st, f_act, f_m);
 
-    let half_dt2 = 0.5 * dt * dt;
-    for n in 0..n_steps {
+    let non_finite = |st: &State, t: f64| {
+        [
+            ("x_r", st.x_r),
+            ("x_r'", st.v_r),
+            ("x_p", st.x_p),
+            ("x_p'", st.v_p),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(variable, value)| ImpactError::NonFinite {
+            actuator,
+            time_s: t,
+            variable,
+            value,
+        })
+    };
+    let mut n = 0_u64;
+    while n < n_steps {
         let t = n as f64 * dt;
+        // Controller events at step n: a new sample, and the delayed pneumatic force.
         let mut changed = false;
         if n % steps_per_sample == 0 {
-            let e = x_r - (x_d0 + v0 * t);
-            let de = v_r - v0;
+            if let Some(e) = non_finite(&st, t) {
+                return Err(e);
+            }
+            let e = st.x_r - (x_d0 + v0 * t);
+            let de = st.v_r - v0;
             let (cmd, sat) = ctrl.main(e, de);
             saturated |= sat;
-            match actuator {
-                Actuator::Electric => f_act = cmd,
-                Actuator::Pneumatic | Actuator::Hybrid => history.push(cmd),
+            if pneumatic {
+                history.push(cmd);
+            } else {
+                f_act = cmd;
             }
             if actuator == Actuator::Hybrid {
                 let (m, sat_m) = ctrl.motor(e, de);
@@ -384,21 +502,8 @@ pub fn simulate(
                 f_m = m;
             }
             changed = true;
-            if !(x_r.is_finite() && v_r.is_finite() && x_p.is_finite() && v_p.is_finite()) {
-                let (variable, value) = [("x_r", x_r), ("x_r'", v_r), ("x_p", x_p), ("x_p'", v_p)]
-                    .into_iter()
-                    .find(|(_, v)| !v.is_finite())
-                    .unwrap_or(("state", f64::NAN));
-                return Err(ImpactError::NonFinite {
-                    actuator,
-                    time_s: t,
-                    variable,
-                    value,
-                });
-            }
         }
-        if actuator.is_pneumatic() && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0
-        {
+        if pneumatic && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
             let k = ((n - delay_steps) / steps_per_sample) as usize;
             if let Some(&f) = history.get(k) {
                 f_act = f;
@@ -406,55 +511,45 @@ pub fn simulate(
             }
         }
         if changed {
-            ev = forces.eval(x_r, v_r, x_p, f_act, f_m);
+            st.ev = forces.eval_for(pneumatic, &st, f_act, f_m);
         }
-
-        // Velocity Verlet.
-        let x_r_prev = x_r;
-        x_r += v_r * dt + ev.a_r * half_dt2;
-        x_p += v_p * dt + ev.a_p * half_dt2;
-        let v_r_pred = v_r + ev.a_r * dt;
-        let next = forces.eval(x_r, v_r_pred, x_p, f_act, f_m);
-        v_r += 0.5 * (ev.a_r + next.a_r) * dt;
-        v_p += 0.5 * (ev.a_p + next.a_p) * dt;
-        ev = next;
-
-        let t_next = t + dt;
-        let f_i = ev.f_i;
-        if x_r > 0.0 {
-            if !in_contact {
-                in_contact = true;
-                contact_made = true;
-                contacts += 1;
-            }
-            if f_i > peak {
-                peak = f_i;
-                t_peak = t_next;
-            }
-            if lost_time.is_none() && f_i > first_peak {
-                first_peak = f_i;
-                t_first_peak = t_next;
-            }
-        } else if in_contact {
-            in_contact = false;
-            if lost_time.is_none() {
-                lost_time = Some(t + dt * x_r_prev / (x_r_prev - x_r));
-            }
+        // The next event: a sample, a delayed-force update, or the end of the window.
+        let next_sample = (n / steps_per_sample + 1) * steps_per_sample;
+        let next_delayed = if !pneumatic {
+            u64::MAX
+        } else if n < delay_steps {
+            delay_steps
+        } else {
+            delay_steps + ((n - delay_steps) / steps_per_sample + 1) * steps_per_sample
+        };
+        let mut end = next_sample.min(next_delayed).min(n_steps);
+        if trace.is_some() {
+            // Record at every stride: segments end there.
+            end = end.min((n / stride + 1) * stride);
         }
-        if trace.is_some() && ((n + 1) % stride == 0 || n + 1 == n_steps) {
-            record(&mut trace, t_next, x_r, v_r, x_p, &ev, f_act, f_m);
+        if pneumatic {
+            forces.segment::<true>(&mut st, &mut obs, (f_act, f_m), (n, end), dt);
+        } else {
+            forces.segment::<false>(&mut st, &mut obs, (f_act, f_m), (n, end), dt);
+        }
+        n = end;
+        if trace.is_some() && (n % stride == 0 || n == n_steps) {
+            record(&mut trace, n as f64 * dt, &st, f_act, f_m);
         }
     }
-    for (variable, value) in [("x_r", x_r), ("x_r'", v_r), ("x_p", x_p), ("x_p'", v_p)] {
-        if !value.is_finite() {
-            return Err(ImpactError::NonFinite {
-                actuator,
-                time_s: window_s,
-                variable,
-                value,
-            });
-        }
+    if let Some(e) = non_finite(&st, window_s) {
+        return Err(e);
     }
+    let Observer {
+        peak,
+        t_peak,
+        first_peak,
+        t_first_peak,
+        contact_made,
+        lost_time,
+        contacts,
+        ..
+    } = obs;
 
     let k_h = params.contact.head_stiffness_n_per_m;
     let k_c = params.contact.cover_stiffness_n_per_m;
@@ -475,7 +570,7 @@ pub fn simulate(
         contact_lost: lost_time.is_some(),
         contact_lost_time_s: lost_time,
         contact_count: contacts,
-        final_force_n: ev.f_i,
+        final_force_n: st.ev.f_i,
         peak_at_window_end: peak > 0.0 && t_peak > window_s - sim.controller_period_s,
         actuator_saturated: saturated,
         air_stiffness_n_per_m: model.air_stiffness_n_per_m,
