@@ -214,11 +214,18 @@ pub fn track(args: &TrackArgs) -> Result<(), Failure> {
         Format::Csv => print!("{}", track_csv(&view)?),
         Format::Table => print!("{}", track_table(&view, &r)),
     }
+    let table = matches!(args.format, Format::Table);
     if let (Some(path), Some(tr)) = (&args.trace, &r.trace) {
         write_track_trace(tr, path)?;
+        if table {
+            println!("wrote {}", path.display());
+        }
     }
     if let (Some(path), Some(tr)) = (&args.plot, &r.trace) {
         plot_track(&view, tr, path)?;
+        if table {
+            println!("wrote {}", path.display());
+        }
     }
     Ok(())
 }

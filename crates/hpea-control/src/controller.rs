@@ -106,6 +106,31 @@ impl Default for ControllerParams {
 }
 
 impl ControllerParams {
+    /// Checks the values that must agree with the plant: the sample period is a whole
+    /// number of plant steps and equals the PWM period (one duty per sample).
+    pub fn validate_with_plant(&self, plant: &PlantParams) -> Result<(), ControlError> {
+        let dt = plant.integration.dt_s;
+        let ratio = self.period_s / dt;
+        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 {
+            return Err(ControlError::invalid(
+                "controller.period_s",
+                self.period_s,
+                &format!("a whole multiple of plant.integration.dt_s = {dt} s"),
+            ));
+        }
+        if (plant.valves.pwm_period_s - self.period_s).abs() > 1e-9 * self.period_s {
+            return Err(ControlError::invalid(
+                "plant.valves.pwm_period_s",
+                plant.valves.pwm_period_s,
+                &format!(
+                    "equal to controller.period_s = {} s (one PWM period per controller sample)",
+                    self.period_s
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks every value; the error names the field.
     pub fn validate(&self) -> Result<(), ControlError> {
         let pos = |f: &str, v: f64| {
@@ -297,6 +322,7 @@ impl Controller {
     ) -> Result<Self, ControlError> {
         params.validate()?;
         plant.validate()?;
+        params.validate_with_plant(plant)?;
         let a = &plant.air;
         let t = params.period_s;
         Ok(Controller {

@@ -23,7 +23,7 @@ pub enum ControlError {
     #[error(transparent)]
     Plant(#[from] PlantError),
     /// The inverse valve fit failed or a model file is bad.
-    #[error("inverse valve model: {0}")]
+    #[error(transparent)]
     Fit(#[from] FitError),
     /// A trajectory could not be built.
     #[error("trajectory: {0}")]

@@ -253,6 +253,13 @@ pub fn track(
     run_loop(&mut plant, &mut ctrl, &hold, 0.0, settle_n, |_, _, _, _| {})?;
 
     let n = (duration / period).round() as usize;
+    if n == 0 {
+        return Err(ControlError::invalid(
+            "duration_s",
+            duration,
+            &format!("at least one controller period ({period} s)"),
+        ));
+    }
     let dwell = trajectory.dwell_windows();
     let mut dwell_sum = vec![(0.0_f64, 0usize); dwell.len()];
     let (mut e2, mut emax) = (0.0_f64, 0.0_f64);
@@ -307,14 +314,14 @@ pub fn track(
             let _ = sp;
         },
     )?;
-    let sse = (!dwell.is_empty()).then(|| {
-        dwell_sum
-            .iter()
-            .filter(|(_, c)| *c > 0)
-            .map(|(s, c)| s / *c as f64)
-            .fold(0.0_f64, f64::max)
-            .to_degrees()
-    });
+    // Only dwell windows the run reached count; none reached means no steady-state error
+    // was measured (None), not zero.
+    let sse = dwell_sum
+        .iter()
+        .filter(|(_, c)| *c > 0)
+        .map(|(s, c)| s / *c as f64)
+        .reduce(f64::max)
+        .map(f64::to_degrees);
     Ok(TrackingResult {
         trajectory: trajectory
             .kind()
@@ -419,6 +426,13 @@ pub fn pressure_tracking(
     let period = setup.controller.period_s;
     let steps = (period / setup.plant.integration.dt_s).round() as usize;
     let n = (duration_s / period).round() as usize;
+    if n == 0 {
+        return Err(ControlError::invalid(
+            "duration_s",
+            duration_s,
+            &format!("at least one controller period ({period} s)"),
+        ));
+    }
     let idx = usize::from(group - 1);
     let (mut e2, mut emax, mut pmax) = (0.0_f64, 0.0_f64, 0.0_f64);
     let mut saturated = false;

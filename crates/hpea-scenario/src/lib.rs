@@ -278,6 +278,10 @@ impl Scenario {
             .controller
             .validate()
             .map_err(|e| invalid(format!("[controller] {e}")))?;
+        self.hpea
+            .controller
+            .validate_with_plant(&self.hpea.plant)
+            .map_err(|e| invalid(e.to_string()))?;
         Ok(&self.hpea)
     }
 
