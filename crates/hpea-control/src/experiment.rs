@@ -417,7 +417,7 @@ pub fn pressure_tracking(
         (a.atmospheric_pressure_pa, p0)
     };
     let mut plant = Plant::new(&setup.plant, theta, p1, p2)?;
-    plant.lock(Some(theta));
+    plant.lock(Some(theta))?;
     let mut ctrl = Controller::new(
         &setup.controller,
         &setup.plant,

@@ -120,7 +120,7 @@ pub fn identification_samples(
     }
     let theta = id.arm_angle_deg.to_radians();
     let mut plant = Plant::at_rest(plant_params, theta)?;
-    plant.lock(Some(theta));
+    plant.lock(Some(theta))?;
     let steps = (id.period_s / plant_params.integration.dt_s).round() as usize;
     let n = (id.duration_s / id.period_s).round() as usize;
     let mut rng = ChaCha8Rng::seed_from_u64(id.seed + u64::from(group));

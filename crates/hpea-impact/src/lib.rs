@@ -25,6 +25,7 @@ pub mod params;
 pub mod sim;
 
 pub use error::ImpactError;
+pub use hpea_contact::{ContactDamping, ContactModel};
 pub use model::{Actuator, ContactPointModel};
-pub use params::{AirStiffnessModel, ImpactParams, InitialState};
+pub use params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState, ProtectiveStopParams};
 pub use sim::{simulate, simulate_all, ImpactResult, RunOptions, Trace};

@@ -11,6 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use hpea_contact::{ContactDamping, ContactModel};
+
 use crate::error::{non_negative, positive, within, ImpactError};
 
 /// The full parameter set of one impact study (Tables 1-4 of the paper by default).
@@ -32,6 +34,56 @@ pub struct ImpactParams {
     pub pneumatic: PneumaticParams,
     /// The hybrid's direct-drive motor (SM3430D).
     pub hybrid: HybridParams,
+    /// An optional protective stop (`[stop]`; none in the paper's runs).
+    pub stop: Option<ProtectiveStopParams>,
+}
+
+/// What the actuators do once a protective stop takes effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AfterStop {
+    /// The desired trajectory stops where it is and the controllers keep tracking it (the
+    /// arm keeps pressing by the error that is left).
+    #[default]
+    Track,
+    /// Pneumatic: all valves shut, the chamber pressures (the force) held; the motor off.
+    Hold,
+    /// Pneumatic: both chamber groups vented (the force decays); the motor off.
+    Vent,
+}
+
+impl AfterStop {
+    /// Kebab-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AfterStop::Track => "track",
+            AfterStop::Hold => "hold",
+            AfterStop::Vent => "vent",
+        }
+    }
+}
+
+/// A protective stop: a collision detector and a reaction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProtectiveStopParams {
+    /// The detector fires at the first controller sample at which the contact force (an
+    /// idealised force sensor at the contact) reaches this.
+    pub threshold_n: f64,
+    /// Time from detection until the stop takes effect (rounded up to a controller sample).
+    pub reaction_time_s: f64,
+    /// What happens then.
+    pub after: AfterStop,
+}
+
+impl Default for ProtectiveStopParams {
+    fn default() -> Self {
+        ProtectiveStopParams {
+            threshold_n: 20.0,
+            reaction_time_s: 0.01,
+            after: AfterStop::Track,
+        }
+    }
 }
 
 /// How the run starts at contact onset (the paper does not say; see `paper-notes.md`).
@@ -100,6 +152,9 @@ pub struct ContactParams {
     pub cover_stiffness_n_per_m: f64,
     /// Head stiffness `K_h` (Table 2: 150 kN/m, the ISO/TS 15066 skull/forehead value).
     pub head_stiffness_n_per_m: f64,
+    /// Contact damping (`[contact.damping]`, `kind = "none" | "linear" | "hunt-crossley"`);
+    /// none to reproduce the paper.
+    pub damping: ContactDamping,
 }
 
 impl Default for ContactParams {
@@ -107,7 +162,19 @@ impl Default for ContactParams {
         ContactParams {
             cover_stiffness_n_per_m: 25e3,
             head_stiffness_n_per_m: 150e3,
+            damping: ContactDamping::None,
         }
+    }
+}
+
+impl ContactParams {
+    /// The contact law these parameters describe.
+    pub fn model(&self) -> ContactModel {
+        ContactModel::new(
+            self.head_stiffness_n_per_m,
+            self.cover_stiffness_n_per_m,
+            self.damping,
+        )
     }
 }
 
@@ -421,6 +488,22 @@ impl ImpactParams {
             "contact.head_stiffness_n_per_m",
             self.contact.head_stiffness_n_per_m,
         )?;
+        match self.contact.damping {
+            ContactDamping::None => {}
+            ContactDamping::Linear {
+                coefficient_n_s_per_m,
+            } => non_negative(
+                "contact.damping.coefficient_n_s_per_m",
+                coefficient_n_s_per_m,
+            )?,
+            ContactDamping::HuntCrossley { alpha_s_per_m } => {
+                non_negative("contact.damping.alpha_s_per_m", alpha_s_per_m)?
+            }
+        }
+        if let Some(stop) = &self.stop {
+            positive("stop.threshold_n", stop.threshold_n)?;
+            within("stop.reaction_time_s", stop.reaction_time_s, 0.0, 10.0)?;
+        }
         non_negative("link.inertia_kg_m2", self.link.inertia_kg_m2)?;
         non_negative("payload.mass_kg", self.payload.mass_kg)?;
         non_negative("payload.distance_m", self.payload.distance_m)?;

@@ -32,7 +32,7 @@ use serde::Serialize;
 
 use crate::error::ImpactError;
 use crate::model::{Actuator, ContactPointModel};
-use crate::params::{AirStiffnessModel, ImpactParams, InitialState};
+use crate::params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState};
 
 /// What to record besides the summary.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -113,6 +113,14 @@ pub struct ImpactResult {
     pub air_stiffness_n_per_m: Option<f64>,
     /// Which variant produced it.
     pub air_stiffness_model: Option<AirStiffnessModel>,
+    /// When the protective stop's detector fired (None: no stop configured, or never).
+    pub detection_time_s: Option<f64>,
+    /// When the stop took effect (detection + reaction time, at a controller sample).
+    pub stop_time_s: Option<f64>,
+    /// Largest contact force from the moment the stop took effect to the end of the window.
+    pub peak_force_after_stop_n: Option<f64>,
+    /// What the actuators did after the stop.
+    pub after_stop: Option<AfterStop>,
     /// The contact-point model the run used (Table 2 quantities).
     pub model: ContactPointModel,
     /// The time trace, when asked for.
@@ -121,7 +129,7 @@ pub struct ImpactResult {
 
 /// Held controller outputs and the parameters the force law needs, reduced to numbers.
 struct Forces {
-    k_hc: f64,
+    contact: hpea_contact::ContactModel,
     inv_m_arm: f64,
     inv_m_piston: f64,
     k_air: f64,
@@ -166,7 +174,7 @@ impl Forces {
         f_act: f64,
         f_m: f64,
     ) -> Eval {
-        let f_i = if x_r > 0.0 { self.k_hc * x_r } else { 0.0 };
+        let f_i = self.contact.force_n(x_r, v_r);
         if PNEUMATIC {
             let f_spring = self.k_air * (x_p - x_r);
             let f_cont = f_spring + f_m;
@@ -256,6 +264,8 @@ struct Observer {
     in_contact: bool,
     lost_time: Option<f64>,
     contacts: u32,
+    after_stop: bool,
+    peak_after_stop: f64,
 }
 
 impl Observer {
@@ -275,6 +285,9 @@ impl Observer {
             if self.lost_time.is_none() && f_i > self.first_peak {
                 self.first_peak = f_i;
                 self.t_first_peak = t + dt;
+            }
+            if self.after_stop && f_i > self.peak_after_stop {
+                self.peak_after_stop = f_i;
             }
         } else if self.in_contact {
             self.in_contact = false;
@@ -352,7 +365,7 @@ pub fn simulate(
     let window_s = n_steps as f64 * dt;
 
     let forces = Forces {
-        k_hc: model.head_cover_stiffness_n_per_m,
+        contact: params.contact.model(),
         inv_m_arm: 1.0 / model.arm_mass_kg,
         inv_m_piston: 1.0 / model.piston_mass_kg.unwrap_or(1.0),
         k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
@@ -478,6 +491,11 @@ pub fn simulate(
             value,
         })
     };
+    // Protective stop: detection at a sample, effect a whole number of samples later.
+    let stop = params.stop.as_ref();
+    let mut detection_time: Option<f64> = None;
+    let mut stop_step: Option<u64> = None;
+    let mut stopped_at: Option<(f64, AfterStop)> = None; // (frozen x_d, reaction)
     let mut n = 0_u64;
     while n < n_steps {
         let t = n as f64 * dt;
@@ -487,9 +505,36 @@ pub fn simulate(
             if let Some(e) = non_finite(&st, t) {
                 return Err(e);
             }
-            let e = st.x_r - (x_d0 + v0 * t);
-            let de = st.v_r - v0;
-            let (cmd, sat) = ctrl.main(e, de);
+            if let (Some(p), None) = (stop, detection_time) {
+                if st.ev.f_i >= p.threshold_n {
+                    detection_time = Some(t);
+                    let samples = (p.reaction_time_s / sim.controller_period_s - 1e-9)
+                        .ceil()
+                        .max(0.0) as u64;
+                    stop_step = Some(n + samples * steps_per_sample);
+                }
+            }
+            if stopped_at.is_none() && stop_step == Some(n) {
+                let after = stop.map_or(AfterStop::Track, |p| p.after);
+                stopped_at = Some((x_d0 + v0 * t, after));
+                obs.after_stop = true;
+                obs.peak_after_stop = st.ev.f_i;
+            }
+            let (x_d, v_d, after) = match stopped_at {
+                Some((x, after)) => (x, 0.0, Some(after)),
+                None => (x_d0 + v0 * t, v0, None),
+            };
+            let e = st.x_r - x_d;
+            let de = st.v_r - v_d;
+            let (cmd, sat) = match after {
+                // Power removed: the electric motor's torque is cut; a vented pneumatic
+                // actuator is commanded to zero force (delivered after t_d).
+                Some(AfterStop::Vent) => (0.0, false),
+                Some(AfterStop::Hold) if !pneumatic => (0.0, false),
+                // Hold: the pressures (the delivered force) stay as they are.
+                Some(AfterStop::Hold) => (f_act, false),
+                _ => ctrl.main(e, de),
+            };
             saturated |= sat;
             if pneumatic {
                 history.push(cmd);
@@ -497,13 +542,17 @@ pub fn simulate(
                 f_act = cmd;
             }
             if actuator == Actuator::Hybrid {
-                let (m, sat_m) = ctrl.motor(e, de);
+                let (m, sat_m) = match after {
+                    Some(AfterStop::Hold | AfterStop::Vent) => (0.0, false),
+                    _ => ctrl.motor(e, de),
+                };
                 saturated |= sat_m;
                 f_m = m;
             }
             changed = true;
         }
-        if pneumatic && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
+        let holding = matches!(stopped_at, Some((_, AfterStop::Hold)));
+        if pneumatic && !holding && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
             let k = ((n - delay_steps) / steps_per_sample) as usize;
             if let Some(&f) = history.get(k) {
                 f_act = f;
@@ -548,6 +597,7 @@ pub fn simulate(
         contact_made,
         lost_time,
         contacts,
+        peak_after_stop,
         ..
     } = obs;
 
@@ -575,6 +625,10 @@ pub fn simulate(
         actuator_saturated: saturated,
         air_stiffness_n_per_m: model.air_stiffness_n_per_m,
         air_stiffness_model: model.air_stiffness_model,
+        detection_time_s: detection_time,
+        stop_time_s: stopped_at.map(|_| stop_step.unwrap_or(0) as f64 * dt),
+        peak_force_after_stop_n: stopped_at.map(|_| peak_after_stop),
+        after_stop: stopped_at.map(|(_, a)| a),
         model,
         trace,
     })

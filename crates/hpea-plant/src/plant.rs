@@ -11,9 +11,10 @@
 //!    joint sticks (`omega = 0` exactly) while the net torque stays below breakaway;
 //! 4. the analogue 95 Hz pressure filters, integrated exactly for a piecewise-constant input.
 //!
-//! The stroke ends are inelastic stops. Pressures are not clamped: the valve laws keep them
-//! between atmosphere and supply, and compression by the piston can only push them slightly
-//! beyond, which is physical.
+//! The stroke ends are inelastic stops. Pressures are not clamped: the valve laws drive them
+//! towards atmosphere and supply, and adiabatic compression by a moving piston can push a
+//! chamber above supply (by hundreds of kPa when the arm slams into a stroke end), which is
+//! physical.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -169,11 +170,13 @@ impl Plant {
             },
             filtered: (p1_pa, p2_pa),
             inputs: Inputs::default(),
+            // Before the first command the valves are as `Inputs::default()` says: supply
+            // shut, exhaust open (duty 0).
             valves: [
-                PwmValve::new(false, 0.5),
-                PwmValve::new(true, 0.5),
-                PwmValve::new(false, 0.5),
-                PwmValve::new(true, 0.5),
+                PwmValve::new(false, 0.0),
+                PwmValve::new(true, 0.0),
+                PwmValve::new(false, 0.0),
+                PwmValve::new(true, 0.0),
             ],
             locked_at_rad: None,
             out: Outputs::default(),
@@ -208,12 +211,21 @@ impl Plant {
 
     /// Holds the arm at `theta_rad` (the identification and pressure-tuning set-up of
     /// section VIII-A/B: "the arm fixed at 90 deg"); `None` releases it.
-    pub fn lock(&mut self, theta_rad: Option<f64>) {
-        self.locked_at_rad = theta_rad;
+    pub fn lock(&mut self, theta_rad: Option<f64>) -> Result<(), PlantError> {
         if let Some(th) = theta_rad {
+            let (lo, hi) = self.limits_rad;
+            if !(th.is_finite() && th >= lo && th <= hi) {
+                return Err(PlantError::invalid(
+                    "locked angle",
+                    th,
+                    &format!("within the stroke, [{lo:.4}, {hi:.4}] rad"),
+                ));
+            }
             self.state.theta_rad = th;
             self.state.omega_rad_per_s = 0.0;
         }
+        self.locked_at_rad = theta_rad;
+        Ok(())
     }
 
     /// Applies new commands and starts a PWM period now (the controller calls this at each

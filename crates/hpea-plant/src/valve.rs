@@ -78,10 +78,22 @@ impl PwmValve {
 
     /// The command's open and closed pieces over the previous and the current period,
     /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`).
-    fn pieces(&self, period_s: f64) -> (Pieces, Pieces) {
-        let s0 = self.period_start_s;
+    ///
+    /// The last commanded duty repeats every period until the next command: for a time `t_s`
+    /// more than one period after the last command, the "current" period is the one that
+    /// contains `t_s`, and the one before it has the same duty.
+    fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
+        let elapsed = ((t_s - self.period_start_s) / period_s).floor();
+        let (s0, w1) = if elapsed >= 1.0 {
+            (
+                self.period_start_s + elapsed * period_s,
+                self.duty[0] * period_s,
+            )
+        } else {
+            (self.period_start_s, self.duty[1] * period_s)
+        };
         let s1 = s0 - period_s;
-        let (w0, w1) = (self.duty[0] * period_s, self.duty[1] * period_s);
+        let w0 = self.duty[0] * period_s;
         let first = [(s1, s1 + w1), (s0, s0 + w0)];
         let second = [(s1 + w1, s0), (s0 + w0, s0 + period_s)];
         if self.exhaust {
@@ -95,7 +107,7 @@ impl PwmValve {
     /// `[a, b]` must lie within the previous and the current period (delays are at most
     /// one period, which `PlantParams::validate` checks).
     fn command_over(&self, a: f64, b: f64, period_s: f64, any: bool) -> bool {
-        let (open, closed) = self.pieces(period_s);
+        let (open, closed) = self.pieces(b, period_s);
         let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
         if any {
             hits(&open)

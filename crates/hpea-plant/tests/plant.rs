@@ -28,7 +28,7 @@ fn duties(u1: f64, u2: f64) -> Inputs {
 /// A plant with the arm locked at `theta` (section VIII-A: "the arm fixed at 90 deg").
 fn locked(params: &PlantParams, theta: f64, p1: f64, p2: f64) -> Plant {
     let mut plant = Plant::new(params, theta, p1, p2).expect("valid plant");
-    plant.lock(Some(theta));
+    plant.lock(Some(theta)).expect("angle within the stroke");
     plant
 }
 
@@ -342,9 +342,6 @@ fn explicit_switching_delays_create_a_dead_band() {
 }
 
 #[test]
-#[ignore = "bug: with explicit switching a PWM command lasts only one period (valve.rs \
-            PwmValve::pieces covers the previous and current period only); if set_inputs \
-            is not called every PWM period both valves shut"]
 fn explicit_switching_repeats_the_pwm_period_until_the_next_command() {
     // PWM at 2 kHz under a 1 kHz controller: each command spans two PWM periods; a PWM
     // generator repeats the period, so the chamber must still follow the averaged model.
@@ -365,9 +362,6 @@ fn explicit_switching_repeats_the_pwm_period_until_the_next_command() {
 }
 
 #[test]
-#[ignore = "bug: Plant::new seeds every PwmValve with duty 0.5 for the period before t = 0 \
-            (plant.rs, PwmValve::new(_, 0.5)) while inputs() reports 0; with a closing \
-            delay the supply valve opens after t = 0 on a command that was never given"]
 fn explicit_switching_has_no_phantom_pulse_before_the_first_command() {
     let mut params = PlantParams::paper();
     params.valves.switching = Switching::Explicit {
@@ -504,7 +498,7 @@ fn gravity_torque_follows_eq10() {
     for theta_deg in [30.0, 90.0, 150.0] {
         let theta = deg(theta_deg);
         let mut plant = Plant::at_rest(&params, theta).unwrap();
-        plant.lock(Some(theta));
+        plant.lock(Some(theta)).expect("angle within the stroke");
         plant.advance(1).unwrap();
         let expected = 0.7 * 1.4 * GRAVITY_M_PER_S2 * theta.sin();
         let got = plant.outputs().gravity_torque_nm;
@@ -688,7 +682,9 @@ fn motor_torque(plant: &mut Plant, v: f64) -> f64 {
 fn motor_torque_is_peak_limited_and_follows_the_map() {
     let params = PlantParams::paper();
     let mut plant = Plant::at_rest(&params, FRAC_PI_2).unwrap();
-    plant.lock(Some(FRAC_PI_2));
+    plant
+        .lock(Some(FRAC_PI_2))
+        .expect("angle within the stroke");
     // Default map: 0.05 V dead band, then piecewise linear, odd-symmetric.
     let cases = [
         (0.0, 0.0),
@@ -721,7 +717,9 @@ fn motor_torque_is_peak_limited_and_follows_the_map() {
         ..MotorParams::default()
     };
     let mut plant = Plant::at_rest(&strong, FRAC_PI_2).unwrap();
-    plant.lock(Some(FRAC_PI_2));
+    plant
+        .lock(Some(FRAC_PI_2))
+        .expect("angle within the stroke");
     for (v, tau) in [(4.0, 2.0), (6.5, 3.25), (10.0, 3.25), (-8.0, -3.25)] {
         let got = motor_torque(&mut plant, v);
         assert!((got - tau).abs() < 1e-12, "{v} V: {got} vs {tau} N m");
@@ -869,28 +867,38 @@ fn initial_pressures_outside_atmosphere_to_supply_are_errors() {
 // Property: a free arm under arbitrary duties
 // ---------------------------------------------------------------------------------------
 
+/// A duty in [0, 1], with the bang-bang extremes drawn often.
+fn duty() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), Just(1.0), 0.0..=1.0]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
-    /// Random duties, changed every 1 ms for 0.2 s, on a free arm starting at rest at 90 deg.
-    /// The valves alone keep each pressure in [P0, Ps]; the piston can push beyond: a chamber
-    /// compressed faster than its valves vent climbs above supply (reverse flow into the
-    /// supply then limits it), one expanded faster than they fill drops below atmosphere.
-    /// At the speeds 0.2 s of full torque reach (a few rad/s) both excursions are a few kPa
-    /// at most, hence [P0 - 1 kPa, Ps + 20 kPa].
+    /// Random duties (and motor commands), changed every 1 ms for 0.2 s, on a free arm
+    /// starting at rest at 90 deg.
+    ///
+    /// The valve laws alone keep each pressure in [P0, Ps]; piston motion can push it beyond
+    /// (compression above supply, expansion below atmosphere), which is physical and needs
+    /// speed: an arm slammed into the stroke end at 12 rad/s compresses a chamber far above
+    /// supply. From rest at 90 deg the chambers start 70 kPa inside [P0, Ps], the valves move
+    /// them at most k R T mdot_choked / V, about 1.5 MPa/s, and 0.2 s of torque brings the
+    /// arm to a few rad/s at most (a search over bang-bang sequences found 3.5 rad/s and no
+    /// pressure within 25 kPa of either limit). So [P0 - 1 kPa, Ps + 20 kPa] has margin; a
+    /// violation means a wrong flow or compression term, not physics.
     #[test]
     fn free_arm_under_random_duties_stays_finite_and_bounded(
-        duty in prop::collection::vec((0.0f64..=1.0, 0.0f64..=1.0), 200),
+        commands in prop::collection::vec((duty(), duty(), -10.0f64..=10.0), 200),
     ) {
         let params = PlantParams::paper();
         let (p0, ps) = (params.air.atmospheric_pressure_pa, params.air.supply_pressure_pa);
         let (lo, hi) = params.cylinders.angle_limits_rad();
         let mut plant = Plant::at_rest(&params, FRAC_PI_2).unwrap();
         let n = steps_per_ms(&params);
-        for &(u1, u2) in &duty {
-            plant.set_inputs(duties(u1, u2));
+        for &(u1, u2, v) in &commands {
+            plant.set_inputs(Inputs { duty_cg1: u1, duty_cg2: u2, motor_command_v: v });
             for _ in 0..n {
-                prop_assert!(plant.advance(1).is_ok());
+                prop_assert!(plant.advance(1).is_ok(), "{:?}", plant.state());
                 let s = *plant.state();
                 for p in [s.p1_pa, s.p2_pa] {
                     prop_assert!(p >= p0 - 1e3 && p <= ps + 20e3, "{:?}", s);
@@ -899,4 +907,12 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn locking_outside_the_stroke_or_at_nan_is_an_error() {
+    let mut plant = Plant::at_rest(&PlantParams::paper(), std::f64::consts::FRAC_PI_2).unwrap();
+    assert!(plant.lock(Some(f64::NAN)).is_err());
+    assert!(plant.lock(Some(10.0)).is_err());
+    assert!(plant.lock(Some(1.0)).is_ok());
 }

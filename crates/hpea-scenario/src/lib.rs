@@ -160,6 +160,7 @@ struct ScenarioFile {
     electric: ElectricParams,
     pneumatic: PneumaticParams,
     hybrid: HybridParams,
+    stop: Option<hpea_impact::ProtectiveStopParams>,
     plant: PlantParams,
     controller: ControllerParams,
     estimator: EstimatorParams,
@@ -221,6 +222,7 @@ impl Scenario {
                 electric: file.electric,
                 pneumatic: file.pneumatic,
                 hybrid: file.hybrid,
+                stop: file.stop,
             },
             hpea: HpeaParams {
                 plant: file.plant,
