@@ -5,6 +5,7 @@
 //! could not be written; 2 bad input (arguments, scenario file, parameter out of range) or a
 //! simulation that went non-finite. Bad input never yields a result.
 
+mod air;
 mod output;
 mod track;
 
@@ -43,6 +44,8 @@ enum Command {
     IdentifyValves(track::IdentifyArgs),
     /// Pressure control of one chamber group with the arm fixed (Fig. 8).
     PressureTrack(track::PressureArgs),
+    /// Identify the effective air stiffness and force delay of the full plant.
+    IdentifyAir(air::AirArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -77,6 +80,13 @@ enum AirChoice {
     PaperTable,
     Eq49Printed,
     ImpactPoint,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AfterStopChoice {
+    Track,
+    Hold,
+    Vent,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -122,6 +132,19 @@ struct ImpactArgs {
     /// ISO/TS 15066 contact type: quasi-static or transient.
     #[arg(long, value_name = "TYPE")]
     contact_type: Option<String>,
+    /// Impact model: the paper's lumped models, or the full HPEA plant and control loop.
+    #[arg(long, value_enum, default_value_t = ModelChoice::Lumped)]
+    model: ModelChoice,
+    /// Protective stop: contact force at which the collision detector fires, N.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    stop_threshold_n: Option<f64>,
+    /// Protective stop: time from detection until the stop takes effect, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    reaction_time: Option<f64>,
+    /// Protective stop: after the stop, keep tracking the stopped trajectory, hold the
+    /// chamber pressures (valves shut, motor off) or vent both chamber groups (motor off).
+    #[arg(long, value_enum)]
+    after_stop: Option<AfterStopChoice>,
     /// Output format on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -162,6 +185,7 @@ fn main() -> ExitCode {
         Some(Command::Track(args)) => track::track(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::IdentifyValves(args)) => track::identify(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::PressureTrack(args)) => track::pressure(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::IdentifyAir(args)) => air::identify(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     match result {
@@ -177,31 +201,113 @@ fn main() -> ExitCode {
 pub(crate) struct Evaluated {
     pub result: ImpactResult,
     pub assessment: Assessment,
+    /// `lumped` or `full`.
+    pub model: ModelChoice,
+    /// The linear spring (lumped) or the locked-valve stiffness at the impact (full).
+    pub effective_air_stiffness_n_per_m: Option<f64>,
+    /// `t_d` (lumped) or the identified 50 % delay of the delivered torque (full).
+    pub effective_delay_s: Option<f64>,
+    /// Contact-point speed when the cover touched.
+    pub measured_approach_speed_m_per_s: f64,
+}
+
+/// Which impact model.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub(crate) enum ModelChoice {
+    /// The paper's lumped models (section VII).
+    #[default]
+    Lumped,
+    /// The full HPEA plant and control loop (electric: the lumped model is its full model).
+    Full,
+}
+
+impl ModelChoice {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            ModelChoice::Lumped => "lumped",
+            ModelChoice::Full => "full",
+        }
+    }
 }
 
 fn run_scenario(
     scenario: &Scenario,
     actuators: &[Actuator],
     traces: bool,
+    model: ModelChoice,
 ) -> Result<Vec<Evaluated>, Failure> {
     scenario.validated_params().map_err(Failure::input)?;
     let options = RunOptions {
         record_trace: traces,
         max_trace_rows: TRACE_ROWS,
     };
+    let p = &scenario.params;
+    // The full model's valve models and air identification, once for all actuators.
+    let full = if model == ModelChoice::Full && actuators.iter().any(|a| a.is_pneumatic()) {
+        scenario.validated_hpea().map_err(Failure::input)?;
+        let h = &scenario.hpea;
+        let plant = hpea_coupled::impact_plant(p, &h.plant);
+        let valves =
+            hpea_control::identify_valves(&plant, &h.identification).map_err(Failure::input)?;
+        let air = hpea_coupled::identify_air(
+            &plant,
+            &h.controller,
+            &valves,
+            h.full.impact_angle_deg.to_radians(),
+            p.simulation.contact_distance_m,
+            5.0,
+        )
+        .map_err(Failure::input)?;
+        Some((plant, valves, air))
+    } else {
+        None
+    };
     actuators
         .iter()
         .map(|&a| {
-            let result = simulate(&scenario.params, a, options).map_err(Failure::input)?;
+            let (result, k_eff, delay, speed) = match (&full, a.is_pneumatic()) {
+                (Some((plant, valves, air)), true) => {
+                    let r = hpea_coupled::simulate_full(
+                        p,
+                        plant,
+                        &scenario.hpea.controller,
+                        &scenario.hpea.full,
+                        valves,
+                        a,
+                        options,
+                    )
+                    .map_err(Failure::input)?;
+                    let speed = r.measured_approach_speed_m_per_s;
+                    (
+                        r.result,
+                        r.effective_air_stiffness_n_per_m,
+                        air.delay_50_s,
+                        speed,
+                    )
+                }
+                _ => {
+                    let r = simulate(p, a, options).map_err(Failure::input)?;
+                    let k = r.air_stiffness_n_per_m;
+                    let d = r.model.force_delay_s;
+                    (r, k, d, p.simulation.speed_m_per_s)
+                }
+            };
             let assessment = scenario.assess(&result).map_err(Failure::input)?;
-            Ok(Evaluated { result, assessment })
+            Ok(Evaluated {
+                result,
+                assessment,
+                model,
+                effective_air_stiffness_n_per_m: k_eff,
+                effective_delay_s: delay,
+                measured_approach_speed_m_per_s: speed,
+            })
         })
         .collect()
 }
 
 fn default_run() -> Result<ExitCode, Failure> {
     let scenario = Scenario::paper();
-    let runs = run_scenario(&scenario, &Actuator::ALL, true)?;
+    let runs = run_scenario(&scenario, &Actuator::ALL, true, ModelChoice::Lumped)?;
     print!("{}", output::table(&scenario, &runs));
     let out = Path::new(DEFAULT_OUT_DIR);
     std::fs::create_dir_all(out)
@@ -246,7 +352,7 @@ fn impact(args: &ImpactArgs) -> Result<ExitCode, Failure> {
     };
     scenario.meta.actuators = actuators.clone();
     let want_traces = args.trace.is_some() || args.plot.is_some();
-    let runs = run_scenario(&scenario, &actuators, want_traces)?;
+    let runs = run_scenario(&scenario, &actuators, want_traces, args.model)?;
     match args.format {
         Format::Table => print!("{}", output::table(&scenario, &runs)),
         Format::Json => println!("{}", output::json(&scenario, &runs)?),
@@ -326,6 +432,23 @@ fn apply_overrides(scenario: &mut Scenario, args: &ImpactArgs) -> Result<(), Fai
             InitialChoice::ZeroError => InitialState::ZeroError,
             InitialChoice::SteadyLag => InitialState::SteadyLag,
         };
+    }
+    if args.stop_threshold_n.is_some() || args.reaction_time.is_some() || args.after_stop.is_some()
+    {
+        let stop = p.stop.get_or_insert_with(Default::default);
+        if let Some(v) = args.stop_threshold_n {
+            stop.threshold_n = v;
+        }
+        if let Some(v) = args.reaction_time {
+            stop.reaction_time_s = v;
+        }
+        if let Some(a) = args.after_stop {
+            stop.after = match a {
+                AfterStopChoice::Track => hpea_impact::AfterStop::Track,
+                AfterStopChoice::Hold => hpea_impact::AfterStop::Hold,
+                AfterStopChoice::Vent => hpea_impact::AfterStop::Vent,
+            };
+        }
     }
     if let Some(r) = &args.body_region {
         scenario.check.body_region = r

@@ -19,13 +19,25 @@ const PAPER_FIG7_PEAKS_N: [(Actuator, f64); 3] = [
 ];
 
 #[derive(Serialize)]
+struct ClampingJson<'a> {
+    contact_type: &'a str,
+    force_n: f64,
+    limit_n: Option<f64>,
+    margin_n: Option<f64>,
+    verdict: &'a str,
+}
+
+#[derive(Serialize)]
 struct IsoJson<'a> {
     body_region: &'a str,
     contact_type: &'a str,
     limit_n: Option<f64>,
     margin_n: Option<f64>,
+    /// The worse of the peak check and, after a protective stop, the clamping check.
     verdict: &'a str,
+    peak_verdict: &'a str,
     note: Option<&'a str>,
+    clamping: Option<ClampingJson<'a>>,
     pressure_checked: bool,
 }
 
@@ -33,6 +45,7 @@ struct IsoJson<'a> {
 struct ResultJson<'a> {
     scenario: &'a str,
     actuator: &'a str,
+    model: &'a str,
     speed_m_per_s: f64,
     contact_distance_m: f64,
     window_s: f64,
@@ -55,6 +68,13 @@ struct ResultJson<'a> {
     equivalent_mass_kg: f64,
     air_stiffness_n_per_m: Option<f64>,
     air_stiffness_model: Option<&'a str>,
+    effective_air_stiffness_n_per_m: Option<f64>,
+    effective_delay_s: Option<f64>,
+    measured_approach_speed_m_per_s: f64,
+    detection_time_s: Option<f64>,
+    stop_time_s: Option<f64>,
+    peak_force_after_stop_n: Option<f64>,
+    after_stop: Option<&'a str>,
     iso15066: IsoJson<'a>,
 }
 
@@ -64,6 +84,7 @@ fn result_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ResultJson<'a>
     ResultJson {
         scenario: &scenario.meta.name,
         actuator: r.actuator.name(),
+        model: run.model.name(),
         speed_m_per_s: r.speed_m_per_s,
         contact_distance_m: r.contact_distance_m,
         window_s: r.window_s,
@@ -86,13 +107,28 @@ fn result_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ResultJson<'a>
         equivalent_mass_kg: r.model.equivalent_mass_kg,
         air_stiffness_n_per_m: r.air_stiffness_n_per_m,
         air_stiffness_model: r.air_stiffness_model.map(|m| m.name()),
+        effective_air_stiffness_n_per_m: run.effective_air_stiffness_n_per_m,
+        effective_delay_s: run.effective_delay_s,
+        measured_approach_speed_m_per_s: run.measured_approach_speed_m_per_s,
+        detection_time_s: r.detection_time_s,
+        stop_time_s: r.stop_time_s,
+        peak_force_after_stop_n: r.peak_force_after_stop_n,
+        after_stop: r.after_stop.map(|a| a.name()),
         iso15066: IsoJson {
             body_region: f.body_region().as_str(),
             contact_type: f.contact_type().as_str(),
             limit_n: f.limit_n(),
             margin_n: f.margin_n(),
-            verdict: f.verdict().as_str(),
+            verdict: run.assessment.verdict.as_str(),
+            peak_verdict: f.verdict().as_str(),
             note: f.note(),
+            clamping: run.assessment.clamping.as_ref().map(|c| ClampingJson {
+                contact_type: c.contact_type().as_str(),
+                force_n: c.peak_force_n(),
+                limit_n: c.limit_n(),
+                margin_n: c.margin_n(),
+                verdict: c.verdict().as_str(),
+            }),
             pressure_checked: run.assessment.pressure_checked,
         },
     }
@@ -113,6 +149,7 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "actuator",
+        "model",
         "speed_m_per_s",
         "contact_distance_m",
         "window_s",
@@ -127,6 +164,10 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
         "peak_at_window_end",
         "air_stiffness_n_per_m",
         "air_stiffness_model",
+        "effective_air_stiffness_n_per_m",
+        "effective_delay_s",
+        "detection_time_s",
+        "peak_force_after_stop_n",
         "iso15066_body_region",
         "iso15066_contact_type",
         "iso15066_limit_n",
@@ -139,6 +180,7 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
         let f = &run.assessment.force;
         w.write_record([
             r.actuator.name().to_string(),
+            run.model.name().to_string(),
             r.speed_m_per_s.to_string(),
             r.contact_distance_m.to_string(),
             r.window_s.to_string(),
@@ -154,11 +196,15 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
             opt(r.air_stiffness_n_per_m),
             r.air_stiffness_model
                 .map_or(String::new(), |m| m.name().to_string()),
+            opt(run.effective_air_stiffness_n_per_m),
+            opt(run.effective_delay_s),
+            opt(r.detection_time_s),
+            opt(r.peak_force_after_stop_n),
             f.body_region().as_str().to_string(),
             f.contact_type().as_str().to_string(),
             opt(f.limit_n()),
             opt(f.margin_n()),
-            f.verdict().as_str().to_string(),
+            run.assessment.verdict.as_str().to_string(),
         ])
         .map_err(Failure::output)?;
     }
@@ -189,13 +235,31 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
             InitialState::SteadyLag => "steady-lag",
         }
     );
-    if let Some(r) = runs
+    let model = runs.first().map_or(crate::ModelChoice::Lumped, |r| r.model);
+    if model == crate::ModelChoice::Full {
+        let _ = writeln!(
+            out,
+            "model: full HPEA plant and control loop (electric: its lumped model is its full model)"
+        );
+        if let Some(r) = runs
+            .iter()
+            .find(|r| r.effective_air_stiffness_n_per_m.is_some())
+        {
+            let _ = writeln!(
+                out,
+                "identified: air stiffness {:.1} N/m at the contact point (paper 490 N/m), force delay {} (paper 5 ms)",
+                r.effective_air_stiffness_n_per_m.unwrap_or(f64::NAN),
+                r.effective_delay_s
+                    .map_or("-".to_string(), |d| format!("{:.1} ms", d * 1e3))
+            );
+        }
+    } else if let Some(r) = runs
         .iter()
         .find(|r| r.result.air_stiffness_n_per_m.is_some())
     {
         let _ = writeln!(
             out,
-            "air stiffness: {} = {:.1} N/m (pneumatic and hybrid)",
+            "model: lumped; air stiffness: {} = {:.1} N/m (pneumatic and hybrid)",
             r.result.air_stiffness_model.map_or("-", |m| m.name()),
             r.result.air_stiffness_n_per_m.unwrap_or(f64::NAN)
         );
@@ -239,8 +303,35 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
                 .map_or("kept".to_string(), |t| format!("{:.1}", t * 1e3)),
             r.final_force_n,
             f.margin_n().map_or("-".to_string(), |m| format!("{m:.2}")),
-            f.verdict()
+            run.assessment.verdict
         );
+    }
+    for run in runs {
+        let r = &run.result;
+        if let (Some(td), Some(ts)) = (r.detection_time_s, r.stop_time_s) {
+            let clamp = run.assessment.clamping.as_ref();
+            let _ = writeln!(
+                out,
+                "stop ({}): detected at {:.1} ms, effective at {:.1} ms ({}), peak after {:.2} N, force left {:.2} N: clamping check {} (limit {})",
+                r.actuator,
+                td * 1e3,
+                ts * 1e3,
+                r.after_stop.map_or("-", |a| a.name()),
+                r.peak_force_after_stop_n.unwrap_or(f64::NAN),
+                r.final_force_n,
+                clamp.map_or("-".to_string(), |c| c.verdict().to_string()),
+                clamp
+                    .and_then(|c| c.limit_n())
+                    .map_or("-".to_string(), |l| format!("{l} N"))
+            );
+        } else if let Some(td) = r.detection_time_s {
+            let _ = writeln!(
+                out,
+                "stop ({}): detected at {:.1} ms; the window ended before it took effect",
+                r.actuator,
+                td * 1e3
+            );
+        }
     }
     for run in runs {
         if let Some(note) = run.assessment.force.note() {
@@ -251,7 +342,7 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
         out,
         "pressure: not checked (the lumped model has no contact area)"
     );
-    if p == &ImpactParams::paper() {
+    if p == &ImpactParams::paper() && model == crate::ModelChoice::Lumped {
         let _ = write!(out, "paper Fig. 7 peaks:");
         for (a, f) in PAPER_FIG7_PEAKS_N {
             if let Some(run) = runs.iter().find(|r| r.result.actuator == a) {

@@ -163,6 +163,7 @@ pub(crate) fn run_loop(
             duty_cg1: cmd.duty_cg1,
             duty_cg2: cmd.duty_cg2,
             motor_command_v: cmd.motor_command_v,
+            ..Default::default()
         });
         plant.advance(steps)?;
         each(t, &sp, plant, &cmd);
@@ -448,12 +449,14 @@ pub fn pressure_tracking(
                 duty_cg1: u,
                 duty_cg2: 0.0,
                 motor_command_v: 0.0,
+                ..Default::default()
             }
         } else {
             Inputs {
                 duty_cg1: 0.0,
                 duty_cg2: u,
                 motor_command_v: 0.0,
+                ..Default::default()
             }
         });
         plant.advance(steps)?;

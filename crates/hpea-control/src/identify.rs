@@ -142,12 +142,14 @@ pub fn identification_samples(
                 duty_cg1: level,
                 duty_cg2: 0.0,
                 motor_command_v: 0.0,
+                ..Default::default()
             }
         } else {
             Inputs {
                 duty_cg1: 0.0,
                 duty_cg2: level,
                 motor_command_v: 0.0,
+                ..Default::default()
             }
         };
         plant.set_inputs(inputs);

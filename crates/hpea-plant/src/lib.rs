@@ -26,4 +26,4 @@ pub mod valve;
 pub use error::PlantError;
 pub use motor::MotorMap;
 pub use params::{PlantParams, Switching, Thermodynamics};
-pub use plant::{Inputs, Outputs, Plant, PlantState, Sensed};
+pub use plant::{Inputs, JointContact, Outputs, Plant, PlantState, Sensed};

@@ -35,6 +35,24 @@ pub struct Inputs {
     pub duty_cg2: f64,
     /// Motor command in volts.
     pub motor_command_v: f64,
+    /// Shut every valve (supply and exhaust of both groups): the air is locked in the
+    /// chambers (used by protective stops that hold pressure and by the locked-valve
+    /// stiffness test). Overrides the duties.
+    pub shut_all_valves: bool,
+}
+
+/// A constrained body (the head) in contact with the link's cover at `distance_m` from the
+/// axis: the cover touches it when the link reaches `surface_angle_rad`; the penetration is
+/// `d_i (theta - theta_s)` along the arc (small-displacement) and the contact torque
+/// `-F d_i`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointContact {
+    /// Link angle at which the cover touches the undeformed head.
+    pub surface_angle_rad: f64,
+    /// Contact distance `d_i` from the axis.
+    pub distance_m: f64,
+    /// The contact law (eqs. 40-41, optional damping).
+    pub model: hpea_contact::ContactModel,
 }
 
 /// What the controller can measure at a sample instant.
@@ -78,6 +96,8 @@ pub struct Outputs {
     pub mdot_cg1_kg_per_s: f64,
     /// Net mass flow into CG2.
     pub mdot_cg2_kg_per_s: f64,
+    /// Contact force on the head (zero without a contact).
+    pub contact_force_n: f64,
 }
 
 /// The simulated HPEA.
@@ -96,6 +116,8 @@ pub struct Plant {
     inputs: Inputs,
     valves: [PwmValve; 4],
     locked_at_rad: Option<f64>,
+    prescribed_omega: Option<f64>,
+    contact: Option<JointContact>,
     out: Outputs,
 }
 
@@ -179,6 +201,8 @@ impl Plant {
                 PwmValve::new(true, 0.0),
             ],
             locked_at_rad: None,
+            prescribed_omega: None,
+            contact: None,
             out: Outputs::default(),
             p: params.clone(),
         })
@@ -228,6 +252,19 @@ impl Plant {
         Ok(())
     }
 
+    /// Moves the arm kinematically at `omega_rad_per_s` (the pressures see the volume
+    /// change, eq. 6; the dynamics of eq. 1 are overridden), or releases it with `None`.
+    /// Used by the locked-valve air-stiffness test.
+    pub fn prescribe_motion(&mut self, omega_rad_per_s: Option<f64>) {
+        self.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
+        self.locked_at_rad = None;
+    }
+
+    /// Places a constrained head against the link (`None` removes it).
+    pub fn set_contact(&mut self, contact: Option<JointContact>) {
+        self.contact = contact;
+    }
+
     /// Applies new commands and starts a PWM period now (the controller calls this at each
     /// sample; with the default PWM period equal to the controller period, one command per
     /// period). Duties are clipped to [0, 1] and the motor command to its range; a NaN duty
@@ -236,6 +273,7 @@ impl Plant {
         let clip = |u: f64| if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
         let lim = self.p.motor.command_limit_v;
         self.inputs = Inputs {
+            shut_all_valves: inputs.shut_all_valves,
             duty_cg1: clip(inputs.duty_cg1),
             duty_cg2: clip(inputs.duty_cg2),
             motor_command_v: if inputs.motor_command_v.is_nan() {
@@ -276,6 +314,9 @@ impl Plant {
     /// averaged or explicitly switched (`open` = supply, exhaust states).
     #[inline]
     fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>) -> (f64, f64) {
+        if self.inputs.shut_all_valves {
+            return (0.0, 0.0);
+        }
         let a = &self.p.air;
         let v = &self.p.valves;
         let t = a.temperature_k;
@@ -339,11 +380,21 @@ impl Plant {
             .clamp(-self.p.motor.peak_torque_nm, self.p.motor.peak_torque_nm);
         let tau_g =
             m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * st.theta_rad.sin();
-        let net = tau_m + tau_p - tau_g;
+        let contact_force = self.contact.map_or(0.0, |c| {
+            c.model.force_n(
+                c.distance_m * (st.theta_rad - c.surface_angle_rad),
+                c.distance_m * st.omega_rad_per_s,
+            )
+        });
+        let tau_contact = -contact_force * self.contact.map_or(0.0, |c| c.distance_m);
+        let net = tau_m + tau_p - tau_g + tau_contact;
         let w = st.omega_rad_per_s;
         let mut omega;
         let tau_f;
-        if self.locked_at_rad.is_some() {
+        if let Some(w_p) = self.prescribed_omega {
+            tau_f = 0.0;
+            omega = w_p;
+        } else if self.locked_at_rad.is_some() {
             tau_f = net;
             omega = 0.0;
         } else if w.abs() > m.zero_velocity_band_rad_per_s {
@@ -402,6 +453,7 @@ impl Plant {
             friction_torque_nm: tau_f,
             mdot_cg1_kg_per_s: in1 - out1,
             mdot_cg2_kg_per_s: in2 - out2,
+            contact_force_n: contact_force,
         };
     }
 

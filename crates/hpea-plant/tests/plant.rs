@@ -22,6 +22,7 @@ fn duties(u1: f64, u2: f64) -> Inputs {
         duty_cg1: u1,
         duty_cg2: u2,
         motor_command_v: 0.0,
+        ..Default::default()
     }
 }
 
@@ -384,6 +385,7 @@ fn nan_inputs_are_treated_as_closed_supply() {
         duty_cg1: f64::NAN,
         duty_cg2: f64::NAN,
         motor_command_v: f64::NAN,
+        ..Default::default()
     });
     assert_eq!(*plant.inputs(), Inputs::default());
     twin.set_inputs(Inputs::default());
@@ -399,6 +401,7 @@ fn nan_inputs_are_treated_as_closed_supply() {
         duty_cg1: f64::INFINITY,
         duty_cg2: -3.0,
         motor_command_v: f64::NEG_INFINITY,
+        ..Default::default()
     });
     let i = *plant.inputs();
     assert_eq!(
@@ -896,7 +899,7 @@ proptest! {
         let mut plant = Plant::at_rest(&params, FRAC_PI_2).unwrap();
         let n = steps_per_ms(&params);
         for &(u1, u2, v) in &commands {
-            plant.set_inputs(Inputs { duty_cg1: u1, duty_cg2: u2, motor_command_v: v });
+            plant.set_inputs(Inputs { duty_cg1: u1, duty_cg2: u2, motor_command_v: v, ..Default::default() });
             for _ in 0..n {
                 prop_assert!(plant.advance(1).is_ok(), "{:?}", plant.state());
                 let s = *plant.state();

@@ -92,6 +92,8 @@ pub struct HpeaParams {
     pub estimator: EstimatorParams,
     /// The inverse valve identification.
     pub identification: IdentificationParams,
+    /// Impacts driven by the full loop (`[full]`).
+    pub full: hpea_coupled::FullImpactParams,
 }
 
 /// Descriptive fields of a scenario, carried into results and reports.
@@ -165,6 +167,7 @@ struct ScenarioFile {
     controller: ControllerParams,
     estimator: EstimatorParams,
     identification: IdentificationParams,
+    full: hpea_coupled::FullImpactParams,
 }
 
 /// A loaded scenario: descriptive fields, the check to apply and the parameters.
@@ -185,8 +188,13 @@ pub struct Scenario {
 /// The ISO/TS 15066 verdict on one simulated impact.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Assessment {
-    /// The force check (limit used, contact type, margin, verdict, note).
+    /// The force check of the peak (limit used, contact type, margin, verdict, note).
     pub force: ForceCheck,
+    /// After a protective stop the arm may keep pressing: the force left at the end of the
+    /// window is a clamping (quasi-static) contact, checked against the quasi-static limit.
+    pub clamping: Option<ForceCheck>,
+    /// The verdict of both phases together: the worse of the two.
+    pub verdict: Verdict,
     /// Whether a pressure check was made. Pressure needs a contact area, which the lumped
     /// model does not have: it is reported as unchecked rather than passed.
     pub pressure_checked: bool,
@@ -229,6 +237,7 @@ impl Scenario {
                 controller: file.controller,
                 estimator: file.estimator,
                 identification: file.identification,
+                full: file.full,
             },
         };
         scenario.validated_params()?;
@@ -284,6 +293,10 @@ impl Scenario {
             .controller
             .validate_with_plant(&self.hpea.plant)
             .map_err(|e| invalid(e.to_string()))?;
+        self.hpea
+            .full
+            .validate()
+            .map_err(|e| invalid(e.to_string()))?;
         Ok(&self.hpea)
     }
 
@@ -304,8 +317,31 @@ impl Scenario {
                 result.window_s, bound
             ));
         }
+        let clamping = match result.after_stop {
+            Some(_) => Some(check_peak_force(
+                self.check.body_region,
+                ContactType::QuasiStatic,
+                result.final_force_n,
+            )?),
+            None => None,
+        };
+        let rank = |v: Verdict| match v {
+            Verdict::Pass => 0,
+            Verdict::Inconclusive => 1,
+            Verdict::Fail => 2,
+            _ => 3,
+        };
+        let verdict = clamping
+            .as_ref()
+            .map(ForceCheck::verdict)
+            .into_iter()
+            .chain(std::iter::once(force.verdict()))
+            .max_by_key(|v| rank(*v))
+            .unwrap_or(Verdict::Inconclusive);
         Ok(Assessment {
             force,
+            clamping,
+            verdict,
             pressure_checked: false,
         })
     }

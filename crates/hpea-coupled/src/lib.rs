@@ -1,0 +1,697 @@
+//! Constrained head impacts driven by the full HPEA plant and control loop.
+//!
+//! The paper's pneumatic and hybrid impact models (section VII, eqs. 36-44) replace the whole
+//! pneumatic actuator by a linear spring `K_air` and a pure delay `t_d`. Here the arm of the
+//! full plant (`hpea-plant`: chambers, valves, sensors, motor) under the paper's controller
+//! (`hpea-control`: pressure loops, position controllers) runs into the constrained head:
+//!
+//! * the head sits at `impact_angle_deg` (90 deg, where the paper computes `K_air`) at the
+//!   contact distance `d_i`; the cover and skull springs in series act on the link through
+//!   the shared contact law (`hpea-contact`), as a joint torque `-F_i d_i`;
+//! * the desired trajectory accelerates smoothly to `omega_0 = v / d_i` and then moves at
+//!   constant speed into the head; the controller does not know the head is there; the run
+//!   reaches steady state before contact (`approach_s` at constant speed);
+//! * `t = 0` is the start of the controller sample in which the cover first touches;
+//! * the electric actuator in this mode is the motor + harmonic drive of Table 1 under the
+//!   eq. 32 controller: a rigid transmission, so its "full" model is exactly the lumped model
+//!   of `hpea-impact` (inertia, friction, sampling and saturation included) and is run as
+//!   such.
+//!
+//! [`identify_air`] estimates the effective air stiffness at the contact point (a
+//! small-displacement locked-valve test and the linearisation of eq. 6 at the same state)
+//! and the effective pneumatic force delay (the delivered torque's response to a step in
+//! desired torque), to be set beside the paper's 490 N/m and 5 ms.
+
+use hpea_contact::ContactModel;
+use hpea_control::trajectory::Setpoint;
+use hpea_control::{ControlError, Controller, ControllerParams, ValveModels};
+use hpea_impact::{
+    simulate, Actuator, AfterStop, ContactPointModel, ImpactError, ImpactParams, ImpactResult,
+    RunOptions, Trace,
+};
+use hpea_plant::{Inputs, JointContact, Plant, PlantError, PlantParams};
+use serde::{Deserialize, Serialize};
+
+/// Why a full-model run failed.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum CoupledError {
+    /// A parameter of this crate is out of range.
+    #[error("invalid value for `{field}`: {value} (allowed: {allowed})")]
+    InvalidParameter {
+        /// Field.
+        field: String,
+        /// Value.
+        value: String,
+        /// Allowed range.
+        allowed: String,
+    },
+    /// The impact parameters.
+    #[error(transparent)]
+    Impact(#[from] ImpactError),
+    /// The controller or the valve identification.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// The plant.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The arm never reached the head.
+    #[error("the arm did not reach the head within {0} s of run-up (tracking lost?)")]
+    NoContact(f64),
+}
+
+fn invalid(field: &str, value: f64, allowed: &str) -> CoupledError {
+    CoupledError::InvalidParameter {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Parameters of the full-model impact (`[full]` in a scenario).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FullImpactParams {
+    /// Link angle at which the cover touches the head (90 deg, as section VII assumes).
+    pub impact_angle_deg: f64,
+    /// Hold at the start angle before the approach (0.5 s).
+    pub settle_s: f64,
+    /// Smooth acceleration to the approach speed (0.3 s).
+    pub accel_s: f64,
+    /// Time at constant speed before the cover reaches the head (1 s).
+    pub approach_s: f64,
+}
+
+impl Default for FullImpactParams {
+    fn default() -> Self {
+        FullImpactParams {
+            impact_angle_deg: 90.0,
+            settle_s: 0.5,
+            accel_s: 0.3,
+            approach_s: 1.0,
+        }
+    }
+}
+
+impl FullImpactParams {
+    /// Checks the values.
+    pub fn validate(&self) -> Result<(), CoupledError> {
+        for (f, v, lo, hi) in [
+            ("full.impact_angle_deg", self.impact_angle_deg, -90.0, 270.0),
+            ("full.settle_s", self.settle_s, 0.0, 60.0),
+            ("full.accel_s", self.accel_s, 1e-3, 60.0),
+            ("full.approach_s", self.approach_s, 0.0, 60.0),
+        ] {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(invalid(f, v, &format!("a number in [{lo}, {hi}]")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The desired approach: rest at `theta0`, a smooth speed-up over `accel_s` (velocity
+/// `omega0 (s - sin(2 pi s)/(2 pi))`, `s = t/accel_s`), then constant `omega0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Approach {
+    /// Start angle.
+    pub theta0_rad: f64,
+    /// Approach speed.
+    pub omega0_rad_per_s: f64,
+    /// Acceleration time.
+    pub accel_s: f64,
+}
+
+impl Approach {
+    /// The desired setpoint at `t_s` (`t < 0`: at rest at `theta0`).
+    pub fn at(&self, t_s: f64) -> Setpoint {
+        let (w, ta) = (self.omega0_rad_per_s, self.accel_s);
+        if t_s <= 0.0 {
+            return Setpoint::at_rest(self.theta0_rad);
+        }
+        let tau = std::f64::consts::TAU;
+        if t_s < ta {
+            let s = t_s / ta;
+            Setpoint {
+                angle_rad: self.theta0_rad
+                    + w * ta * (0.5 * s * s + ((tau * s).cos() - 1.0) / (tau * tau)),
+                velocity_rad_per_s: w * (s - (tau * s).sin() / tau),
+                acceleration_rad_per_s2: w / ta * (1.0 - (tau * s).cos()),
+            }
+        } else {
+            Setpoint {
+                angle_rad: self.theta0_rad + w * (0.5 * ta + (t_s - ta)),
+                velocity_rad_per_s: w,
+                acceleration_rad_per_s2: 0.0,
+            }
+        }
+    }
+}
+
+/// A full-model impact result: the common impact summary plus what the full model adds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FullImpactResult {
+    /// The summary, in the same form as the lumped model's. `model` holds the lumped
+    /// contact-point quantities for reference; `air_stiffness_n_per_m` is `None` (there is
+    /// no linear spring in the full model).
+    pub result: ImpactResult,
+    /// Speed of the contact point when the cover touched, `d_i theta'`.
+    pub measured_approach_speed_m_per_s: f64,
+    /// Contact-point quantities of the air: the locked-valve stiffness at the impact state.
+    pub effective_air_stiffness_n_per_m: Option<f64>,
+}
+
+/// The plant parameters for the impact: the scenario's HPEA plant with the impact's payload.
+pub fn impact_plant(impact: &ImpactParams, plant: &PlantParams) -> PlantParams {
+    let mut p = plant.clone();
+    p.mechanics.payload_mass_kg = impact.payload.mass_kg;
+    p.mechanics.payload_distance_m = impact.payload.distance_m;
+    p
+}
+
+/// The controller parameters for the impact: motor on for the hybrid, off for pneumatic
+/// only, and the payload model equal to the plant's (the payload is known; no estimator).
+pub fn impact_controller(
+    controller: &ControllerParams,
+    plant: &PlantParams,
+    actuator: Actuator,
+) -> ControllerParams {
+    let mut c = controller.clone();
+    c.motor_enabled = actuator == Actuator::Hybrid;
+    c.nominal_inertia_kg_m2 = plant.total_inertia_kg_m2();
+    c.nominal_payload_mass_kg = plant.mechanics.payload_mass_kg;
+    c.nominal_payload_distance_m = plant.mechanics.payload_distance_m;
+    c
+}
+
+/// The plant and controller at contact onset, ready to run the impact window.
+#[derive(Debug, Clone)]
+pub struct PreparedImpact {
+    plant: Plant,
+    controller: Controller,
+    approach: Approach,
+    onset_s: f64,
+    measured_speed_m_per_s: f64,
+    contact: JointContact,
+    impact_angle_rad: f64,
+    actuator: Actuator,
+    params: ImpactParams,
+}
+
+/// Runs the approach of the full model up to contact onset.
+pub fn prepare(
+    impact: &ImpactParams,
+    plant_params: &PlantParams,
+    controller: &ControllerParams,
+    full: &FullImpactParams,
+    valves: &ValveModels,
+    actuator: Actuator,
+) -> Result<PreparedImpact, CoupledError> {
+    impact.validate()?;
+    full.validate()?;
+    if actuator == Actuator::Electric {
+        return Err(invalid(
+            "actuator",
+            f64::NAN,
+            "pneumatic or hybrid (the electric actuator's full model is the lumped one)",
+        ));
+    }
+    let plant_params = impact_plant(impact, plant_params);
+    let ctrl_params = impact_controller(controller, &plant_params, actuator);
+    let d_i = impact.simulation.contact_distance_m;
+    let v = impact.simulation.speed_m_per_s;
+    let omega0 = v / d_i;
+    let theta_c = full.impact_angle_deg.to_radians();
+    let travel = omega0 * (0.5 * full.accel_s + full.approach_s);
+    let theta0 = theta_c - travel;
+    let (lo, hi) = plant_params.cylinders.angle_limits_rad();
+    if theta0 < lo || theta_c > hi {
+        return Err(invalid(
+            "full.approach_s",
+            full.approach_s,
+            &format!(
+                "an approach that starts within the stroke (start {:.1} deg, limit {:.1} deg)",
+                theta0.to_degrees(),
+                lo.to_degrees()
+            ),
+        ));
+    }
+    let mut plant = Plant::at_rest(&plant_params, theta0)?;
+    let contact = JointContact {
+        surface_angle_rad: theta_c,
+        distance_m: d_i,
+        model: impact.contact.model(),
+    };
+    plant.set_contact(Some(contact));
+    let mut ctrl = Controller::new(&ctrl_params, &plant_params, valves.clone().into_array())?;
+    let period = ctrl_params.period_s;
+    let steps = (period / plant_params.integration.dt_s).round() as usize;
+    let approach = Approach {
+        theta0_rad: theta0,
+        omega0_rad_per_s: omega0,
+        accel_s: full.accel_s,
+    };
+    // Settle, then approach until the cover touches.
+    let settle_n = (full.settle_s / period).round() as i64;
+    let max_t = full.accel_s + 3.0 * full.approach_s + 1.0;
+    let max_n = ((max_t + full.settle_s) / period).round() as i64;
+    for k in 0..max_n {
+        let t = (k - settle_n) as f64 * period;
+        let sp = approach.at(t);
+        let sensed = plant.sense();
+        let cmd = ctrl.update(&sp, &sensed);
+        let before = plant.clone();
+        let before_ctrl = ctrl.clone();
+        plant.set_inputs(Inputs {
+            duty_cg1: cmd.duty_cg1,
+            duty_cg2: cmd.duty_cg2,
+            motor_command_v: cmd.motor_command_v,
+            shut_all_valves: false,
+        });
+        plant.advance(steps)?;
+        if v > 0.0 && plant.state().theta_rad >= theta_c {
+            // Contact began in this sample: restart the window from its start.
+            return Ok(PreparedImpact {
+                plant: before.clone(),
+                controller: before_ctrl,
+                approach,
+                onset_s: t,
+                measured_speed_m_per_s: d_i * before.state().omega_rad_per_s,
+                contact,
+                impact_angle_rad: theta_c,
+                actuator,
+                params: impact.clone(),
+            });
+        }
+        if v == 0.0 && t >= 0.0 {
+            break;
+        }
+    }
+    if v == 0.0 {
+        // Zero speed: the arm rests with the cover just touching the head.
+        let mut p = Plant::at_rest(&plant_params, theta_c)?;
+        p.set_contact(Some(contact));
+        let c = Controller::new(&ctrl_params, &plant_params, valves.clone().into_array())?;
+        return Ok(PreparedImpact {
+            plant: p,
+            controller: c,
+            approach: Approach {
+                theta0_rad: theta_c,
+                omega0_rad_per_s: 0.0,
+                accel_s: full.accel_s,
+            },
+            onset_s: 0.0,
+            measured_speed_m_per_s: 0.0,
+            contact,
+            impact_angle_rad: theta_c,
+            actuator,
+            params: impact.clone(),
+        });
+    }
+    Err(CoupledError::NoContact(max_t))
+}
+
+impl PreparedImpact {
+    /// Measured speed of the contact point at onset.
+    pub fn measured_speed_m_per_s(&self) -> f64 {
+        self.measured_speed_m_per_s
+    }
+
+    /// Runs the impact window (`simulation.window_s`) from contact onset, with the
+    /// protective stop of the impact parameters if any.
+    pub fn run(&self, options: RunOptions) -> Result<FullImpactResult, CoupledError> {
+        let p = &self.params;
+        let sim = &p.simulation;
+        let mut plant = self.plant.clone();
+        let mut ctrl = self.controller.clone();
+        let period = ctrl.params().period_s;
+        let dt = plant.params().integration.dt_s;
+        let steps = (period / dt).round() as usize;
+        let n_samples = ((sim.window_s / period) - 1e-9).ceil().max(1.0) as usize;
+        let window_s = n_samples as f64 * period;
+        let d_i = self.contact.distance_m;
+        let theta_c = self.impact_angle_rad;
+        let stop = p.stop.as_ref();
+        let total_steps = n_samples * steps;
+        let stride = if options.max_trace_rows > 0 {
+            (total_steps + 1).div_ceil(options.max_trace_rows).max(1)
+        } else {
+            1
+        };
+        let mut trace = options.record_trace.then(Trace::default);
+        let (mut peak, mut t_peak, mut first_peak, mut t_first_peak) = (0.0_f64, 0.0, 0.0_f64, 0.0);
+        let (mut in_contact, mut contact_made, mut contacts) = (false, false, 0_u32);
+        let mut lost: Option<f64> = None;
+        let mut detection: Option<f64> = None;
+        let mut stop_at: Option<f64> = None;
+        let mut frozen: Option<(f64, AfterStop)> = None;
+        let mut peak_after = 0.0_f64;
+        let mut saturated = false;
+        let mut theta_d = self.approach.at(self.onset_s).angle_rad;
+        let mut x_prev = d_i * (plant.state().theta_rad - theta_c);
+        for k in 0..n_samples {
+            let t = k as f64 * period;
+            let f_now = plant.outputs().contact_force_n;
+            if let (Some(s), None) = (stop, detection) {
+                if f_now >= s.threshold_n {
+                    detection = Some(t);
+                    let samples = (s.reaction_time_s / period - 1e-9).ceil().max(0.0);
+                    stop_at = Some(t + samples * period);
+                }
+            }
+            if frozen.is_none() && stop_at.is_some_and(|ts| t >= ts - 1e-12) {
+                frozen = Some((theta_d, stop.map_or(AfterStop::Track, |s| s.after)));
+                peak_after = f_now;
+            }
+            let inputs = match frozen {
+                None => {
+                    let sp = self.approach.at(self.onset_s + t);
+                    theta_d = sp.angle_rad;
+                    let cmd = ctrl.update(&sp, &plant.sense());
+                    saturated |= cmd.desired_motor_torque_nm.abs()
+                        >= plant.params().motor.peak_torque_nm - 1e-12;
+                    Inputs {
+                        duty_cg1: cmd.duty_cg1,
+                        duty_cg2: cmd.duty_cg2,
+                        motor_command_v: cmd.motor_command_v,
+                        shut_all_valves: false,
+                    }
+                }
+                Some((th, AfterStop::Track)) => {
+                    let cmd = ctrl.update(&Setpoint::at_rest(th), &plant.sense());
+                    Inputs {
+                        duty_cg1: cmd.duty_cg1,
+                        duty_cg2: cmd.duty_cg2,
+                        motor_command_v: cmd.motor_command_v,
+                        shut_all_valves: false,
+                    }
+                }
+                Some((_, AfterStop::Hold)) => Inputs {
+                    shut_all_valves: true,
+                    ..Default::default()
+                },
+                Some((_, AfterStop::Vent)) => Inputs::default(),
+            };
+            plant.set_inputs(inputs);
+            for j in 0..steps {
+                plant.step();
+                let n = k * steps + j + 1;
+                let tn = n as f64 * dt;
+                let x = d_i * (plant.state().theta_rad - theta_c);
+                let f = plant.outputs().contact_force_n;
+                if x > 0.0 {
+                    if !in_contact {
+                        in_contact = true;
+                        contact_made = true;
+                        contacts += 1;
+                    }
+                    if f > peak {
+                        peak = f;
+                        t_peak = tn;
+                    }
+                    if lost.is_none() && f > first_peak {
+                        first_peak = f;
+                        t_first_peak = tn;
+                    }
+                    if frozen.is_some() {
+                        peak_after = peak_after.max(f);
+                    }
+                } else if in_contact {
+                    in_contact = false;
+                    if lost.is_none() {
+                        lost = Some(tn - dt + dt * x_prev / (x_prev - x));
+                    }
+                }
+                x_prev = x;
+                if let Some(tr) = trace.as_mut() {
+                    if n % stride == 0 || n == total_steps {
+                        let out = plant.outputs();
+                        let st = plant.state();
+                        tr.time_s.push(tn);
+                        tr.desired_position_m.push(d_i * (theta_d - theta_c));
+                        tr.arm_position_m.push(x);
+                        tr.arm_velocity_m_per_s.push(d_i * st.omega_rad_per_s);
+                        tr.impact_force_n.push(f);
+                        tr.actuator_force_n.push(out.pneumatic_torque_nm / d_i);
+                        tr.motor_force_n.push(out.motor_torque_nm / d_i);
+                        tr.friction_force_n.push(out.friction_torque_nm / d_i);
+                    }
+                }
+            }
+            let s = plant.state();
+            if ![s.theta_rad, s.omega_rad_per_s, s.p1_pa, s.p2_pa]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(CoupledError::Plant(PlantError::NonFinite {
+                    time_s: t + period,
+                    theta_rad: s.theta_rad,
+                    omega_rad_per_s: s.omega_rad_per_s,
+                    p1_pa: s.p1_pa,
+                    p2_pa: s.p2_pa,
+                }));
+            }
+        }
+        let model = ContactPointModel::new(p, self.actuator)?;
+        let contact: ContactModel = self.contact.model;
+        let final_force = plant.outputs().contact_force_n;
+        let result = ImpactResult {
+            actuator: self.actuator,
+            speed_m_per_s: sim.speed_m_per_s,
+            contact_distance_m: d_i,
+            window_s,
+            dt_s: dt,
+            controller_period_s: period,
+            peak_force_n: peak,
+            time_of_peak_s: t_peak,
+            first_contact_peak_force_n: first_peak,
+            time_of_first_contact_peak_s: t_first_peak,
+            max_skull_deflection_m: contact.skull_deflection_m(peak),
+            max_cover_deflection_m: contact.cover_deflection_m(peak),
+            contact_made,
+            contact_lost: lost.is_some(),
+            contact_lost_time_s: lost,
+            contact_count: contacts,
+            final_force_n: final_force,
+            peak_at_window_end: peak > 0.0 && t_peak > window_s - period,
+            actuator_saturated: saturated,
+            air_stiffness_n_per_m: None,
+            air_stiffness_model: None,
+            detection_time_s: detection,
+            stop_time_s: frozen.and(stop_at),
+            peak_force_after_stop_n: frozen.map(|_| peak_after),
+            after_stop: frozen.map(|(_, a)| a),
+            model,
+            trace,
+        };
+        let k_joint = locked_valve_stiffness_nm_per_rad(&self.plant, 1e-4)?;
+        Ok(FullImpactResult {
+            result,
+            measured_approach_speed_m_per_s: self.measured_speed_m_per_s,
+            effective_air_stiffness_n_per_m: Some(k_joint / (d_i * d_i)),
+        })
+    }
+}
+
+/// One impact with the full model: pneumatic and hybrid through the full plant; electric
+/// through the lumped model, which is its full model (see the crate docs).
+pub fn simulate_full(
+    impact: &ImpactParams,
+    plant_params: &PlantParams,
+    controller: &ControllerParams,
+    full: &FullImpactParams,
+    valves: &ValveModels,
+    actuator: Actuator,
+    options: RunOptions,
+) -> Result<FullImpactResult, CoupledError> {
+    if actuator == Actuator::Electric {
+        let result = simulate(impact, actuator, options)?;
+        return Ok(FullImpactResult {
+            measured_approach_speed_m_per_s: impact.simulation.speed_m_per_s,
+            effective_air_stiffness_n_per_m: None,
+            result,
+        });
+    }
+    prepare(impact, plant_params, controller, full, valves, actuator)?.run(options)
+}
+
+/// The joint stiffness of the locked air: from `plant`'s state (pressures, angle), all
+/// valves shut, the arm is moved by `delta_rad` (kinematically, over 10 ms so the
+/// compression is adiabatic as eq. 6 says) and the pneumatic torque change is measured:
+/// `K = -d tau_p / d theta`.
+pub fn locked_valve_stiffness_nm_per_rad(
+    plant: &Plant,
+    delta_rad: f64,
+) -> Result<f64, CoupledError> {
+    let mut p = plant.clone();
+    p.set_contact(None);
+    let dt = p.params().integration.dt_s;
+    let duration = 0.01;
+    let n = (duration / dt).round() as usize;
+    let omega = delta_rad / (n as f64 * dt);
+    p.set_inputs(Inputs {
+        shut_all_valves: true,
+        ..Default::default()
+    });
+    p.prescribe_motion(Some(0.0));
+    p.step();
+    let tau0 = p.outputs().pneumatic_torque_nm;
+    p.prescribe_motion(Some(omega));
+    p.advance(n)?;
+    p.prescribe_motion(Some(0.0));
+    p.step();
+    let tau1 = p.outputs().pneumatic_torque_nm;
+    Ok(-(tau1 - tau0) / delta_rad)
+}
+
+/// The linearisation of eq. 6 with shut valves at a state: `dP_j/P_j = -n dV_j/V_j`, so
+/// `K = n A_g^2 r_p^2 (P1/V1 + P2/V2)` at the joint (`n` = k, adiabatic).
+pub fn linearised_stiffness_nm_per_rad(
+    params: &PlantParams,
+    theta_rad: f64,
+    p1_pa: f64,
+    p2_pa: f64,
+) -> f64 {
+    let c = &params.cylinders;
+    let a = c.chamber_area_m2();
+    let (v1, v2) = c.volumes_m3(theta_rad);
+    let n = match params.air.thermodynamics {
+        hpea_plant::Thermodynamics::Adiabatic => params.air.heat_capacity_ratio,
+        hpea_plant::Thermodynamics::Polytropic { alpha, .. } => alpha,
+    };
+    n * a * a * c.pinion_radius_m * c.pinion_radius_m * (p1_pa / v1 + p2_pa / v2)
+}
+
+/// What [`identify_air`] finds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AirIdentification {
+    /// Arm angle.
+    pub theta_deg: f64,
+    /// Contact distance the stiffnesses are mapped to.
+    pub contact_distance_m: f64,
+    /// CG pressures at the state (both at the mid pressure, no gravity load).
+    pub p1_pa: f64,
+    /// CG2 pressure.
+    pub p2_pa: f64,
+    /// Locked-valve test (simulated), at the contact point.
+    pub locked_valve_n_per_m: f64,
+    /// Linearisation of eq. 6 at the same state, at the contact point.
+    pub linearised_n_per_m: f64,
+    /// Eq. 49 as printed (absolute mid pressure), for comparison.
+    pub eq49_printed_n_per_m: f64,
+    /// Table 2.
+    pub paper_n_per_m: f64,
+    /// Time for the delivered torque to cover 50 % of a step in desired torque: the
+    /// pure delay that best matches the response (the effective `t_d`).
+    pub delay_50_s: Option<f64>,
+    /// Time to 63 %.
+    pub delay_63_s: Option<f64>,
+    /// 10-90 % rise time.
+    pub rise_10_90_s: Option<f64>,
+    /// Table 2's `t_d`.
+    pub paper_delay_s: f64,
+    /// Size of the torque step used.
+    pub step_torque_nm: f64,
+}
+
+/// Identifies the effective air stiffness and force delay of the full plant at `theta_rad`.
+pub fn identify_air(
+    plant_params: &PlantParams,
+    controller: &ControllerParams,
+    valves: &ValveModels,
+    theta_rad: f64,
+    contact_distance_m: f64,
+    step_torque_nm: f64,
+) -> Result<AirIdentification, CoupledError> {
+    if !(contact_distance_m.is_finite() && contact_distance_m > 0.0) {
+        return Err(invalid(
+            "contact distance",
+            contact_distance_m,
+            "a finite number > 0",
+        ));
+    }
+    if !(step_torque_nm.is_finite() && step_torque_nm.abs() > 0.0 && step_torque_nm.abs() < 30.0) {
+        return Err(invalid(
+            "step torque",
+            step_torque_nm,
+            "a non-zero torque below 30 N m",
+        ));
+    }
+    let mut params = plant_params.clone();
+    params.mechanics.payload_mass_kg = 0.0;
+    let a = &params.air;
+    let mid = 0.5 * (a.atmospheric_pressure_pa + a.supply_pressure_pa);
+    let plant = Plant::new(&params, theta_rad, mid, mid)?;
+    let d2 = contact_distance_m * contact_distance_m;
+    let locked = locked_valve_stiffness_nm_per_rad(&plant, 1e-4)? / d2;
+    let linear = linearised_stiffness_nm_per_rad(&params, theta_rad, mid, mid) / d2;
+    let air = hpea_impact::params::AirParams {
+        chamber_area_m2: params.cylinders.chamber_area_m2(),
+        pinion_radius_m: params.cylinders.pinion_radius_m,
+        cg1_volume_at_zero_m3: params.cylinders.cg1_volume_at_zero_m3,
+        cg2_volume_at_zero_m3: params.cylinders.cg2_volume_at_zero_m3,
+        supply_pressure_pa: a.supply_pressure_pa,
+        atmospheric_pressure_pa: a.atmospheric_pressure_pa,
+        arm_angle_deg: theta_rad.to_degrees(),
+        ..Default::default()
+    };
+    let eq49 = hpea_impact::air::eq49_printed_n_per_m(&air, contact_distance_m);
+
+    // Delay: arm locked, both pressure loops regulating; a step in desired torque.
+    let mut p = plant.clone();
+    p.lock(Some(theta_rad))?;
+    let mut ctrl_params = controller.clone();
+    ctrl_params.motor_enabled = false;
+    let mut ctrl = Controller::new(&ctrl_params, &params, valves.clone().into_array())?;
+    let period = ctrl_params.period_s;
+    let steps = (period / params.integration.dt_s).round() as usize;
+    let pre = (0.2 / period).round() as usize;
+    let post = (0.2 / period).round() as usize;
+    let mut torque = Vec::with_capacity(post);
+    let mut tau_before = 0.0;
+    for k in 0..pre + post {
+        let tau_d = if k < pre { 0.0 } else { step_torque_nm };
+        let (p1d, p2d) = ctrl.desired_pressures_pa(tau_d);
+        let s = p.sense();
+        let u1 = ctrl.pressure_only_update(0, (p1d, 0.0, 0.0), s.p1_pa, theta_rad);
+        let u2 = ctrl.pressure_only_update(1, (p2d, 0.0, 0.0), s.p2_pa, theta_rad);
+        p.set_inputs(Inputs {
+            duty_cg1: u1,
+            duty_cg2: u2,
+            ..Default::default()
+        });
+        for _ in 0..steps {
+            p.step();
+            if k >= pre {
+                torque.push(p.outputs().pneumatic_torque_nm);
+            }
+        }
+        if k + 1 == pre {
+            tau_before = p.outputs().pneumatic_torque_nm;
+        }
+    }
+    let dt = params.integration.dt_s;
+    let change = step_torque_nm - tau_before;
+    let crossing = |frac: f64| {
+        torque
+            .iter()
+            .position(|&t| (t - tau_before) / change >= frac)
+            .map(|i| (i + 1) as f64 * dt)
+    };
+    let (d50, d63, d10, d90) = (crossing(0.5), crossing(0.632), crossing(0.1), crossing(0.9));
+    Ok(AirIdentification {
+        theta_deg: theta_rad.to_degrees(),
+        contact_distance_m,
+        p1_pa: mid,
+        p2_pa: mid,
+        locked_valve_n_per_m: locked,
+        linearised_n_per_m: linear,
+        eq49_printed_n_per_m: eq49,
+        paper_n_per_m: 490.0,
+        delay_50_s: d50,
+        delay_63_s: d63,
+        rise_10_90_s: d10.zip(d90).map(|(a, b)| b - a),
+        paper_delay_s: 0.005,
+        step_torque_nm,
+    })
+}
