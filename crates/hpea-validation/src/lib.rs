@@ -91,6 +91,28 @@ pub enum Check {
     PressureMaxError,
     /// Inverse valve fit RMSE (% of the duty range) of a chamber group.
     ValveFitRmse,
+    /// Full-model peak force (the lumped one in the detail).
+    FullPeakForce,
+    /// Full-model first-contact peak.
+    FullFirstContactPeakForce,
+    /// Full model: the electric peak above both pneumatic peaks.
+    FullElectricHighest,
+    /// Locked-valve stiffness over the linearisation of eq. 6, minus 1.
+    AirLockedVsLinearised,
+    /// Locked-valve stiffness against the lumped `impact-point` variant.
+    AirFullVsImpactPoint,
+    /// Locked-valve stiffness (reported against the paper's 490 N/m).
+    AirLockedValve,
+    /// Identified 50 % force delay (reported against the paper's 5 ms).
+    ForceDelay,
+    /// With a protective stop: final force over the peak force.
+    StopFinalOverPeak,
+    /// Full model at zero speed: peak force against the friction compensator's bound.
+    FullZeroSpeed,
+    /// Full model at a tiny speed: final force against the quasi-static force.
+    FullQuasiStatic,
+    /// Full model: relative peak change when dt is halved (valve models fixed).
+    FullDtHalving,
 }
 
 /// One-sided comparison for cases whose reference is a bound.
@@ -148,6 +170,10 @@ pub struct Case {
     pub chamber_group: Option<u8>,
     /// A one-sided reference.
     pub bound: Option<Bound>,
+    /// For stop cases.
+    pub after_stop: Option<hpea_impact::AfterStop>,
+    /// Speed override.
+    pub speed_m_per_s: Option<f64>,
 }
 
 fn yes() -> bool {
@@ -480,6 +506,56 @@ fn need_tracking(
     ))
 }
 
+/// The impact plant (no payload) with its valve models, identified once per process.
+fn full_setup() -> Result<&'static (hpea_plant::PlantParams, hpea_control::ValveModels), String> {
+    static SETUP: std::sync::OnceLock<
+        Result<(hpea_plant::PlantParams, hpea_control::ValveModels), String>,
+    > = std::sync::OnceLock::new();
+    SETUP
+        .get_or_init(|| {
+            let plant = hpea_coupled::impact_plant(
+                &ImpactParams::paper(),
+                &hpea_plant::PlantParams::paper(),
+            );
+            let valves = hpea_control::identify_valves(&plant, &Default::default())
+                .map_err(|e| e.to_string())?;
+            Ok((plant, valves))
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+fn full_run(
+    p: &ImpactParams,
+    a: Actuator,
+    plant: Option<&hpea_plant::PlantParams>,
+) -> Result<hpea_coupled::FullImpactResult, String> {
+    let (base, valves) = full_setup()?;
+    hpea_coupled::simulate_full(
+        p,
+        plant.unwrap_or(base),
+        &Default::default(),
+        &Default::default(),
+        valves,
+        a,
+        RunOptions::default(),
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn air_at_impact() -> Result<hpea_coupled::AirIdentification, String> {
+    let (plant, valves) = full_setup()?;
+    hpea_coupled::identify_air(
+        plant,
+        &Default::default(),
+        valves,
+        std::f64::consts::FRAC_PI_2,
+        0.7,
+        5.0,
+    )
+    .map_err(|e| e.to_string())
+}
+
 fn compute(case: &Case) -> Result<Value, String> {
     let err = |e: &dyn fmt::Display| e.to_string();
     match case.check {
@@ -772,6 +848,161 @@ fn compute(case: &Case) -> Result<Value, String> {
             Ok(Value::Number(
                 m.fit_rmse_percent,
                 format!("{} samples, orders A=1, B=3, G=3", m.samples),
+            ))
+        }
+        Check::FullPeakForce | Check::FullFirstContactPeakForce => {
+            let a = need_actuator(case)?;
+            let p = paper_with_window(case);
+            let full = full_run(&p, a, None)?.result;
+            let lumped = simulate(&p, a, RunOptions::default()).map_err(|e| err(&e))?;
+            let (v, l) = if case.check == Check::FullPeakForce {
+                (full.peak_force_n, lumped.peak_force_n)
+            } else {
+                (
+                    full.first_contact_peak_force_n,
+                    lumped.first_contact_peak_force_n,
+                )
+            };
+            Ok(Value::Number(
+                v,
+                format!(
+                    "window {:.3} s; lumped model {l:.2} N; full peak at {:.4} s, contact {}",
+                    full.window_s,
+                    full.time_of_peak_s,
+                    full.contact_lost_time_s
+                        .map_or("kept".to_string(), |t| format!("lost at {:.1} ms", t * 1e3))
+                ),
+            ))
+        }
+        Check::FullElectricHighest => {
+            let p = paper_with_window(case);
+            let peaks: Vec<f64> = Actuator::ALL
+                .into_iter()
+                .map(|a| full_run(&p, a, None).map(|r| r.result.peak_force_n))
+                .collect::<Result<_, _>>()?;
+            Ok(Value::Bool(
+                peaks[0] > peaks[1] && peaks[0] > peaks[2],
+                format!("full model, window {:.3} s: electric {:.2} N, pneumatic {:.2} N, hybrid {:.2} N", p.simulation.window_s, peaks[0], peaks[1], peaks[2]),
+            ))
+        }
+        Check::AirLockedVsLinearised => {
+            let id = air_at_impact()?;
+            Ok(Value::Number(
+                id.locked_valve_n_per_m / id.linearised_n_per_m - 1.0,
+                format!(
+                    "locked-valve {:.3} N/m, linearised {:.3} N/m at 90 deg, d_i = 0.7 m",
+                    id.locked_valve_n_per_m, id.linearised_n_per_m
+                ),
+            ))
+        }
+        Check::AirFullVsImpactPoint => {
+            let id = air_at_impact()?;
+            let mut p = ImpactParams::paper();
+            p.pneumatic.air.model = hpea_impact::AirStiffnessModel::ImpactPoint;
+            let k = hpea_impact::air::air_stiffness_n_per_m(&p.pneumatic.air, 0.7);
+            Ok(Value::Against {
+                value: id.locked_valve_n_per_m,
+                reference: k,
+                detail: "full plant (A_g from the cylinder geometry, 2.19e-3 m^2) against the lumped impact-point derivation (Table 3's A_g = 0.0022 m^2)".into(),
+            })
+        }
+        Check::AirLockedValve => {
+            let id = air_at_impact()?;
+            Ok(Value::Number(
+                id.locked_valve_n_per_m,
+                format!(
+                    "eq. 49 as printed with the plant's A_g: {:.1} N/m",
+                    id.eq49_printed_n_per_m
+                ),
+            ))
+        }
+        Check::ForceDelay => {
+            let id = air_at_impact()?;
+            let d = id
+                .delay_50_s
+                .ok_or("the delivered torque never reached 50 % of the step")?;
+            Ok(Value::Number(
+                d,
+                format!(
+                    "63 %: {:?} s, 10-90 % rise {:?} s, after a {} N m step",
+                    id.delay_63_s, id.rise_10_90_s, id.step_torque_nm
+                ),
+            ))
+        }
+        Check::StopFinalOverPeak => {
+            let a = need_actuator(case)?;
+            let mut p = paper_with_window(case);
+            p.stop = Some(hpea_impact::ProtectiveStopParams {
+                threshold_n: 10.0,
+                reaction_time_s: 0.01,
+                after: case.after_stop.unwrap_or_default(),
+            });
+            let r = full_run(&p, a, None)?.result;
+            Ok(Value::Number(
+                r.final_force_n / r.peak_force_n,
+                format!(
+                    "stop at 10 N, 10 ms reaction, {}: detected {:?} s, peak {:.2} N, after the stop {:.2} N, left {:.2} N after {:.2} s",
+                    r.after_stop.map_or("-", |x| x.name()),
+                    r.detection_time_s,
+                    r.peak_force_n,
+                    r.peak_force_after_stop_n.unwrap_or(f64::NAN),
+                    r.final_force_n,
+                    r.window_s
+                ),
+            ))
+        }
+        Check::FullZeroSpeed => {
+            let a = need_actuator(case)?;
+            let mut p = paper_with_window(case);
+            p.simulation.speed_m_per_s = 0.0;
+            let r = full_run(&p, a, None)?.result;
+            let c = hpea_control::ControllerParams::default();
+            let bound = c.friction.max_torque_nm.max(-c.friction.min_torque_nm) / 0.7;
+            Ok(Value::Against {
+                value: r.peak_force_n,
+                reference: bound,
+                detail: "bound: the friction compensator's largest torque at zero error, |tau*_f| <= 1.5 N m, at d_i = 0.7 m".into(),
+            })
+        }
+        Check::FullQuasiStatic => {
+            let a = need_actuator(case)?;
+            let mut p = paper_with_window(case);
+            let v = case.speed_m_per_s.ok_or("needs `speed_m_per_s`")?;
+            p.simulation.speed_m_per_s = v;
+            let r = full_run(&p, a, None)?.result;
+            let c = hpea_control::ControllerParams::default();
+            let d2 = 0.49;
+            let k_ctrl = (c.position_gain_nm_per_rad
+                + if a == Actuator::Hybrid {
+                    c.motor_position_gain_nm_per_rad
+                } else {
+                    0.0
+                })
+                / d2;
+            let k_hc = p.contact.model().series_stiffness_n_per_m;
+            let k_s = k_ctrl * k_hc / (k_ctrl + k_hc);
+            // Quasi-static: the controller's position gains as a spring in series with the
+            // head, pushed towards x_d(T); the friction feedforward cancels kinetic friction,
+            // and stiction (f_s) is the case's tolerance.
+            let x_d = v * r.window_s;
+            let f_qs = k_s * x_d;
+            Ok(Value::Against {
+                value: r.final_force_n,
+                reference: f_qs,
+                detail: format!("v = {v} m/s, x_d = {:.3} mm after {:.2} s, K_series = {k_s:.1} N/m; peak {:.3} N", x_d * 1e3, r.window_s, r.peak_force_n),
+            })
+        }
+        Check::FullDtHalving => {
+            let a = need_actuator(case)?;
+            let p = paper_with_window(case);
+            let (base, _) = full_setup()?;
+            let mut half = base.clone();
+            half.integration.dt_s *= 0.5;
+            let f1 = full_run(&p, a, None)?.result.peak_force_n;
+            let f2 = full_run(&p, a, Some(&half))?.result.peak_force_n;
+            Ok(Value::Number(
+                (f2 - f1) / f1,
+                format!("plant dt 10 us: {f1:.5} N; 5 us: {f2:.5} N (same valve models)"),
             ))
         }
         Check::DtHalving => {
