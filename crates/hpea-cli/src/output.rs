@@ -167,6 +167,8 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
         "effective_air_stiffness_n_per_m",
         "effective_delay_s",
         "detection_time_s",
+        "stop_time_s",
+        "after_stop",
         "peak_force_after_stop_n",
         "iso15066_body_region",
         "iso15066_contact_type",
@@ -199,6 +201,8 @@ pub fn csv_summary(runs: &[Evaluated]) -> Result<String, Failure> {
             opt(run.effective_air_stiffness_n_per_m),
             opt(run.effective_delay_s),
             opt(r.detection_time_s),
+            opt(r.stop_time_s),
+            r.after_stop.map_or(String::new(), |a| a.name().to_string()),
             opt(r.peak_force_after_stop_n),
             f.body_region().as_str().to_string(),
             f.contact_type().as_str().to_string(),
@@ -340,7 +344,7 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
     }
     let _ = writeln!(
         out,
-        "pressure: not checked (the lumped model has no contact area)"
+        "pressure: not checked (no contact area in this scenario: force limits only)"
     );
     if p == &ImpactParams::paper() && model == crate::ModelChoice::Lumped {
         let _ = write!(out, "paper Fig. 7 peaks:");

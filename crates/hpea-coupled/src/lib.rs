@@ -349,6 +349,17 @@ impl PreparedImpact {
         let mut saturated = false;
         let mut theta_d = self.approach.at(self.onset_s).angle_rad;
         let mut x_prev = d_i * (plant.state().theta_rad - theta_c);
+        if let Some(tr) = trace.as_mut() {
+            let (st, out) = (plant.state(), plant.outputs());
+            tr.time_s.push(0.0);
+            tr.desired_position_m.push(d_i * (theta_d - theta_c));
+            tr.arm_position_m.push(x_prev);
+            tr.arm_velocity_m_per_s.push(d_i * st.omega_rad_per_s);
+            tr.impact_force_n.push(out.contact_force_n);
+            tr.actuator_force_n.push(out.pneumatic_torque_nm / d_i);
+            tr.motor_force_n.push(out.motor_torque_nm / d_i);
+            tr.friction_force_n.push(out.friction_torque_nm / d_i);
+        }
         for k in 0..n_samples {
             let t = k as f64 * period;
             let f_now = plant.outputs().contact_force_n;

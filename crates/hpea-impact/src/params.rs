@@ -155,6 +155,10 @@ pub struct ContactParams {
     /// Contact damping (`[contact.damping]`, `kind = "none" | "linear" | "hunt-crossley"`);
     /// none to reproduce the paper.
     pub damping: ContactDamping,
+    /// Unset (the paper): the body region is constrained (clamped against a wall). Set: the
+    /// region is free and moves with this effective mass (ISO/TS 15066 Table A.3 `m_H`), the
+    /// two-body model of Annex A.
+    pub body_mass_kg: Option<f64>,
 }
 
 impl Default for ContactParams {
@@ -163,6 +167,7 @@ impl Default for ContactParams {
             cover_stiffness_n_per_m: 25e3,
             head_stiffness_n_per_m: 150e3,
             damping: ContactDamping::None,
+            body_mass_kg: None,
         }
     }
 }
@@ -499,6 +504,9 @@ impl ImpactParams {
             ContactDamping::HuntCrossley { alpha_s_per_m } => {
                 non_negative("contact.damping.alpha_s_per_m", alpha_s_per_m)?
             }
+        }
+        if let Some(m) = self.contact.body_mass_kg {
+            positive("contact.body_mass_kg", m)?;
         }
         if let Some(stop) = &self.stop {
             positive("stop.threshold_n", stop.threshold_n)?;

@@ -130,6 +130,8 @@ pub struct ImpactResult {
 /// Held controller outputs and the parameters the force law needs, reduced to numbers.
 struct Forces {
     contact: hpea_contact::ContactModel,
+    /// `1/m_H` of a free (unconstrained) body region; unused when the head is constrained.
+    inv_m_body: f64,
     inv_m_arm: f64,
     inv_m_piston: f64,
     k_air: f64,
@@ -144,6 +146,7 @@ struct Forces {
 struct Eval {
     a_r: f64,
     a_p: f64,
+    a_h: f64,
     f_i: f64,
     f_f: f64,
 }
@@ -166,15 +169,26 @@ impl Forces {
     /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
     /// hybrid motor force. `PNEUMATIC` selects eqs. 42-44 (air spring and piston mass).
     #[inline(always)]
-    fn eval<const PNEUMATIC: bool>(
+    #[allow(clippy::too_many_arguments)]
+    fn eval<const PNEUMATIC: bool, const FREE: bool>(
         &self,
         x_r: f64,
         v_r: f64,
         x_p: f64,
+        x_h: f64,
+        v_h: f64,
         f_act: f64,
         f_m: f64,
     ) -> Eval {
-        let f_i = self.contact.force_n(x_r, v_r);
+        // Penetration of the cover into the body: against a constrained head `x_r` itself,
+        // against a free body the relative displacement (two-body model of Annex A).
+        let (pen, pen_rate) = if FREE {
+            (x_r - x_h, v_r - v_h)
+        } else {
+            (x_r, v_r)
+        };
+        let f_i = self.contact.force_n(pen, pen_rate);
+        let a_h = if FREE { f_i * self.inv_m_body } else { 0.0 };
         if PNEUMATIC {
             let f_spring = self.k_air * (x_p - x_r);
             let f_cont = f_spring + f_m;
@@ -182,6 +196,7 @@ impl Forces {
             Eval {
                 a_r: (f_cont - f_f - f_i) * self.inv_m_arm,
                 a_p: (f_act - f_spring) * self.inv_m_piston,
+                a_h,
                 f_i,
                 f_f,
             }
@@ -190,17 +205,20 @@ impl Forces {
             Eval {
                 a_r: (f_act - f_f - f_i) * self.inv_m_arm,
                 a_p: 0.0,
+                a_h,
                 f_i,
                 f_f,
             }
         }
     }
 
-    fn eval_for(&self, pneumatic: bool, st: &State, f_act: f64, f_m: f64) -> Eval {
-        if pneumatic {
-            self.eval::<true>(st.x_r, st.v_r, st.x_p, f_act, f_m)
-        } else {
-            self.eval::<false>(st.x_r, st.v_r, st.x_p, f_act, f_m)
+    fn eval_for(&self, pneumatic: bool, free: bool, st: &State, f_act: f64, f_m: f64) -> Eval {
+        let (x_r, v_r, x_p, x_h, v_h) = (st.x_r, st.v_r, st.x_p, st.x_h, st.v_h);
+        match (pneumatic, free) {
+            (true, true) => self.eval::<true, true>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
+            (true, false) => self.eval::<true, false>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
+            (false, true) => self.eval::<false, true>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
+            (false, false) => self.eval::<false, false>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
         }
     }
 
@@ -208,7 +226,7 @@ impl Forces {
     /// the contact bookkeeping. Kept out of line so the hot loop holds its state in
     /// registers; no controller events happen inside a segment.
     #[inline(never)]
-    fn segment<const PNEUMATIC: bool>(
+    fn segment<const PNEUMATIC: bool, const FREE: bool>(
         &self,
         st: &mut State,
         obs: &mut Observer,
@@ -222,7 +240,7 @@ impl Forces {
         for n in steps.0..steps.1 {
             // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
             // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
-            let x_prev = s.x_r;
+            let pen_prev = if FREE { s.x_r - s.x_h } else { s.x_r };
             let vh_r = s.v_r + s.ev.a_r * half_dt;
             s.x_r += vh_r * dt;
             let v_pred = vh_r + s.ev.a_r * half_dt;
@@ -231,13 +249,24 @@ impl Forces {
                 vh_p = s.v_p + s.ev.a_p * half_dt;
                 s.x_p += vh_p * dt;
             }
-            let next = self.eval::<PNEUMATIC>(s.x_r, v_pred, s.x_p, f_act, f_m);
+            let (mut vh_h, mut vh_pred) = (0.0, 0.0);
+            if FREE {
+                vh_h = s.v_h + s.ev.a_h * half_dt;
+                s.x_h += vh_h * dt;
+                vh_pred = vh_h + s.ev.a_h * half_dt;
+            }
+            let next =
+                self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
             s.v_r = vh_r + next.a_r * half_dt;
             if PNEUMATIC {
                 s.v_p = vh_p + next.a_p * half_dt;
             }
+            if FREE {
+                s.v_h = vh_h + next.a_h * half_dt;
+            }
             s.ev = next;
-            obs.observe(n as f64 * dt, dt, x_prev, s.x_r, next.f_i);
+            let pen = if FREE { s.x_r - s.x_h } else { s.x_r };
+            obs.observe(n as f64 * dt, dt, pen_prev, pen, next.f_i);
         }
         *st = s;
     }
@@ -250,6 +279,9 @@ struct State {
     v_r: f64,
     x_p: f64,
     v_p: f64,
+    /// Position of a free body region (zero and unused for a constrained head).
+    x_h: f64,
+    v_h: f64,
     ev: Eval,
 }
 
@@ -366,6 +398,7 @@ pub fn simulate(
 
     let forces = Forces {
         contact: params.contact.model(),
+        inv_m_body: params.contact.body_mass_kg.map_or(0.0, |m| 1.0 / m),
         inv_m_arm: 1.0 / model.arm_mass_kg,
         inv_m_piston: 1.0 / model.piston_mass_kg.unwrap_or(1.0),
         k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
@@ -429,14 +462,17 @@ pub fn simulate(
     let mut saturated = false;
 
     let pneumatic = actuator.is_pneumatic();
+    let free = params.contact.body_mass_kg.is_some();
     let mut st = State {
         x_r,
         v_r,
         x_p,
         v_p,
+        x_h: 0.0,
+        v_h: 0.0,
         ev: Eval::default(),
     };
-    st.ev = forces.eval_for(pneumatic, &st, f_act, f_m);
+    st.ev = forces.eval_for(pneumatic, free, &st, f_act, f_m);
     let mut obs = Observer::default();
 
     let stride = if options.max_trace_rows > 0 {
@@ -458,10 +494,10 @@ pub fn simulate(
             friction_force_n: Vec::with_capacity(rows),
         }
     });
-    let record = |trace: &mut Option<Trace>, t: f64, st: &State, f_act, f_m| {
+    let record = |trace: &mut Option<Trace>, t: f64, x_d: f64, st: &State, f_act, f_m| {
         if let Some(tr) = trace.as_mut() {
             tr.time_s.push(t);
-            tr.desired_position_m.push(x_d0 + v0 * t);
+            tr.desired_position_m.push(x_d);
             tr.arm_position_m.push(st.x_r);
             tr.arm_velocity_m_per_s.push(st.v_r);
             if pneumatic {
@@ -473,7 +509,7 @@ pub fn simulate(
             tr.friction_force_n.push(st.ev.f_f);
         }
     };
-    record(&mut trace, 0.0, &st, f_act, f_m);
+    record(&mut trace, 0.0, x_d0, &st, f_act, f_m);
 
     let non_finite = |st: &State, t: f64| {
         [
@@ -560,7 +596,7 @@ pub fn simulate(
             }
         }
         if changed {
-            st.ev = forces.eval_for(pneumatic, &st, f_act, f_m);
+            st.ev = forces.eval_for(pneumatic, free, &st, f_act, f_m);
         }
         // The next event: a sample, a delayed-force update, or the end of the window.
         let next_sample = (n / steps_per_sample + 1) * steps_per_sample;
@@ -576,14 +612,18 @@ pub fn simulate(
             // Record at every stride: segments end there.
             end = end.min((n / stride + 1) * stride);
         }
-        if pneumatic {
-            forces.segment::<true>(&mut st, &mut obs, (f_act, f_m), (n, end), dt);
-        } else {
-            forces.segment::<false>(&mut st, &mut obs, (f_act, f_m), (n, end), dt);
+        let held = (f_act, f_m);
+        match (pneumatic, free) {
+            (true, false) => forces.segment::<true, false>(&mut st, &mut obs, held, (n, end), dt),
+            (false, false) => forces.segment::<false, false>(&mut st, &mut obs, held, (n, end), dt),
+            (true, true) => forces.segment::<true, true>(&mut st, &mut obs, held, (n, end), dt),
+            (false, true) => forces.segment::<false, true>(&mut st, &mut obs, held, (n, end), dt),
         }
         n = end;
         if trace.is_some() && (n % stride == 0 || n == n_steps) {
-            record(&mut trace, n as f64 * dt, &st, f_act, f_m);
+            let t_rec = n as f64 * dt;
+            let x_d = stopped_at.map_or(x_d0 + v0 * t_rec, |(x, _)| x);
+            record(&mut trace, t_rec, x_d, &st, f_act, f_m);
         }
     }
     if let Some(e) = non_finite(&st, window_s) {

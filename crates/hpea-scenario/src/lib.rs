@@ -297,6 +297,15 @@ impl Scenario {
             .full
             .validate()
             .map_err(|e| invalid(e.to_string()))?;
+        let (lo, hi) = self.hpea.plant.cylinders.angle_limits_rad();
+        let angle = self.hpea.full.impact_angle_deg;
+        if !(angle.to_radians() >= lo && angle.to_radians() <= hi) {
+            return Err(invalid(format!(
+                "invalid value for `full.impact_angle_deg`: {angle} (allowed: within the actuator's stroke, {:.1} to {:.1} deg)",
+                lo.to_degrees(),
+                hi.to_degrees()
+            )));
+        }
         Ok(&self.hpea)
     }
 
