@@ -7,6 +7,8 @@
 
 mod air;
 mod output;
+mod scene;
+mod sweep;
 mod track;
 
 use std::path::{Path, PathBuf};
@@ -46,6 +48,14 @@ enum Command {
     PressureTrack(track::PressureArgs),
     /// Identify the effective air stiffness and force delay of the full plant.
     IdentifyAir(air::AirArgs),
+    /// Sweep speeds x contact points x payloads x body regions in parallel.
+    Sweep(Box<sweep::SweepArgs>),
+    /// Join the outputs of sharded sweeps.
+    Merge(sweep::MergeArgs),
+    /// The largest permissible speed for an actuator, contact point and body region.
+    MaxSpeed(Box<sweep::MaxSpeedArgs>),
+    /// What a scenario's scene holds and where the swept arm touches the person.
+    Scene(scene::SceneArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -186,6 +196,10 @@ fn main() -> ExitCode {
         Some(Command::IdentifyValves(args)) => track::identify(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::PressureTrack(args)) => track::pressure(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::IdentifyAir(args)) => air::identify(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Sweep(args)) => sweep::sweep(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Merge(args)) => sweep::merge(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::MaxSpeed(args)) => sweep::max_speed(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Scene(args)) => scene::scene(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     match result {

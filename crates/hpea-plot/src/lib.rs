@@ -10,6 +10,12 @@
 //!   what [`plot_impact`] uses underneath (via [`impact_panels`]).
 //! * [`render_lines_rgb`] renders the same figure into an in-memory RGB
 //!   buffer (useful for tests and for callers that encode images themselves).
+//! * [`plot_heatmaps`] draws design-space sweeps as [`Heatmap`] panels with a
+//!   shared colour scale, colour bar and an optional contour (e.g. a force
+//!   limit); [`render_heatmaps_rgb`] is its in-memory counterpart.
+//! * [`plot_outlines`] draws a top view of a robot cell ([`Outline`]s and
+//!   [`Marker`]s) with equal axis scaling; [`render_outlines_rgb`] is its
+//!   in-memory counterpart.
 //!
 //! The output format is chosen from the file extension: `.svg` or `.png`
 //! (case-insensitive). Inputs are validated first (empty inputs, mismatched
@@ -41,6 +47,16 @@
 //! unifies features, and with `ttf` on plotters would switch back to
 //! system fonts (font-kit), ignoring the registered font.
 
+mod heatmap;
+mod outline;
+
+pub use heatmap::{
+    colormap, contour_segments, heatmap_cell_edges, heatmap_figure_size, plot_heatmaps,
+    render_heatmaps_rgb, Heatmap, Segment, COLORBAR_WIDTH, HEATMAPS_PER_ROW, HEATMAP_LEGEND_HEIGHT,
+    HEATMAP_PANEL_HEIGHT, HEATMAP_PANEL_WIDTH, NO_DATA_COLOR,
+};
+pub use outline::{outline_figure_size, plot_outlines, render_outlines_rgb, Marker, Outline};
+
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -69,7 +85,7 @@ pub const FONT_FAMILY: &str = "sans-serif";
 /// [`decimate_min_max`] so that peaks survive.
 pub const MAX_POINTS_PER_LINE: usize = 4000;
 
-/// File extensions accepted by [`plot_lines`] / [`plot_impact`].
+/// File extensions accepted by every plotting function of this crate.
 pub const ALLOWED_EXTENSIONS: &[&str] = &["svg", "png"];
 
 /// Figure width used by [`plot_lines`] and [`plot_impact`], in pixels.
@@ -127,6 +143,22 @@ pub enum PlotError {
         index: usize,
         /// The value itself.
         value: f64,
+    },
+    /// Grid values that must be strictly increasing are not.
+    #[error(
+        "{item}: '{field}' must be strictly increasing, but [{index}] = {value} follows {previous}"
+    )]
+    NotIncreasing {
+        /// The item concerned.
+        item: String,
+        /// The field with the bad value.
+        field: &'static str,
+        /// Index of the first value that is not greater than its predecessor.
+        index: usize,
+        /// That value.
+        value: f64,
+        /// The value before it.
+        previous: f64,
     },
     /// The data span of an axis is too large to be represented.
     #[error("data range of {what} is too large to plot")]
@@ -823,6 +855,25 @@ pub fn plot_lines(panels: &[Panel], title: &str, path: &Path) -> Result<(), Plot
     let size = default_size(panels.len());
     check_size(panels.len(), size)?;
     ensure_font()?;
+    write_figure(
+        path,
+        format,
+        size,
+        |root| draw_figure(root, panels, title),
+        || render_lines_rgb(panels, title, size),
+    )
+}
+
+/// Writes a figure to `path`: SVG drawn by `draw_svg` into a string, PNG
+/// rendered by `render_rgb` into a buffer first, so that nothing is written
+/// if drawing fails.
+fn write_figure(
+    path: &Path,
+    format: Format,
+    size: (u32, u32),
+    draw_svg: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
+    render_rgb: impl FnOnce() -> Result<Vec<u8>, PlotError>,
+) -> Result<(), PlotError> {
     let write_err = |message: String| PlotError::Write {
         path: path.to_path_buf(),
         message,
@@ -832,12 +883,12 @@ pub fn plot_lines(panels: &[Panel], title: &str, path: &Path) -> Result<(), Plot
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-                draw_figure(&root, panels, title)?;
+                draw_svg(&root)?;
             }
             std::fs::write(path, svg).map_err(|e| write_err(e.to_string()))
         }
         Format::Png => {
-            let rgb = render_lines_rgb(panels, title, size)?;
+            let rgb = render_rgb()?;
             let mut backend = BitMapBackend::new(path, size);
             backend
                 .blit_bitmap((0, 0), size, &rgb)

@@ -148,6 +148,43 @@ impl Default for CheckSpec {
     }
 }
 
+/// Sweep axes and options (`[sweep]`); command-line flags override them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepSection {
+    /// Actuators (default: `scenario.actuators`).
+    pub actuators: Option<Vec<Actuator>>,
+    /// Approach speeds (default: `simulation.speed_m_per_s`).
+    pub speeds_m_per_s: Option<Vec<f64>>,
+    /// Contact distances (default: `simulation.contact_distance_m`).
+    pub contact_distances_m: Option<Vec<f64>>,
+    /// Payload masses at `payload.distance_m` (default: `payload.mass_kg`).
+    pub payloads_kg: Option<Vec<f64>>,
+    /// Body regions (default: `check.body_region`).
+    pub body_regions: Option<Vec<BodyRegion>>,
+    /// Whether the regions are constrained (default: `check.contact_type` is quasi-static).
+    pub constrained: Option<bool>,
+    /// A given contact area; unset: the Hertz-type estimate from `cover_radius_m`.
+    pub contact_area_m2: Option<f64>,
+    /// Outer radius of the link cover for the Hertz-type area (40 mm).
+    pub cover_radius_m: f64,
+}
+
+impl Default for SweepSection {
+    fn default() -> Self {
+        SweepSection {
+            actuators: None,
+            speeds_m_per_s: None,
+            contact_distances_m: None,
+            payloads_kg: None,
+            body_regions: None,
+            constrained: None,
+            contact_area_m2: None,
+            cover_radius_m: 0.04,
+        }
+    }
+}
+
 /// The file layout; flattened sections of `ImpactParams` (serde's `flatten` cannot be
 /// combined with `deny_unknown_fields`, so they are listed).
 #[derive(Debug, Default, Deserialize)]
@@ -168,6 +205,8 @@ struct ScenarioFile {
     estimator: EstimatorParams,
     identification: IdentificationParams,
     full: hpea_coupled::FullImpactParams,
+    sweep: SweepSection,
+    scene: Option<hpea_scene::SceneParams>,
 }
 
 /// A loaded scenario: descriptive fields, the check to apply and the parameters.
@@ -183,6 +222,10 @@ pub struct Scenario {
     pub params: ImpactParams,
     /// The full HPEA's parameters (validated by [`Scenario::validated_hpea`]).
     pub hpea: HpeaParams,
+    /// Sweep axes.
+    pub sweep: SweepSection,
+    /// The arm and the person in the cell (`[scene]`), for sweeps over contact points.
+    pub scene: Option<hpea_scene::SceneParams>,
 }
 
 /// The ISO/TS 15066 verdict on one simulated impact.
@@ -209,6 +252,8 @@ impl Scenario {
             check: CheckSpec::default(),
             params: ImpactParams::paper(),
             hpea: HpeaParams::default(),
+            sweep: SweepSection::default(),
+            scene: None,
         }
     }
 
@@ -239,7 +284,15 @@ impl Scenario {
                 identification: file.identification,
                 full: file.full,
             },
+            sweep: file.sweep,
+            scene: file.scene,
         };
+        if let Some(sc) = &scenario.scene {
+            sc.validate().map_err(|e| ScenarioError::InvalidHpea {
+                origin: origin.to_string(),
+                message: format!("[scene] {e}"),
+            })?;
+        }
         scenario.validated_params()?;
         scenario.validated_hpea()?;
         Ok(scenario)

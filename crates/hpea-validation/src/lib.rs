@@ -113,6 +113,10 @@ pub enum Check {
     FullQuasiStatic,
     /// Full model: relative peak change when dt is halved (valve models fixed).
     FullDtHalving,
+    /// A sweep point with the paper's set-up against the impact engine (relative difference).
+    SweepPaperPoint,
+    /// Largest permissible speed by bisection, controllers and friction off, against Annex A.
+    MaxSpeedClosedForm,
 }
 
 /// One-sided comparison for cases whose reference is a bound.
@@ -174,6 +178,8 @@ pub struct Case {
     pub after_stop: Option<hpea_impact::AfterStop>,
     /// Speed override.
     pub speed_m_per_s: Option<f64>,
+    /// Body region constrained (quasi-static) or free (transient).
+    pub constrained: Option<bool>,
 }
 
 fn yes() -> bool {
@@ -1004,6 +1010,83 @@ fn compute(case: &Case) -> Result<Value, String> {
                 (f2 - f1) / f1,
                 format!("plant dt 10 us: {f1:.5} N; 5 us: {f2:.5} N (same valve models)"),
             ))
+        }
+        Check::SweepPaperPoint => {
+            let a = need_actuator(case)?;
+            let spec = hpea_sweep::SweepSpec {
+                base: ImpactParams::paper(),
+                actuators: vec![a],
+                contact_points: vec![hpea_sweep::ContactPoint {
+                    label: "paper".into(),
+                    contact_distance_m: 0.7,
+                    body_region: BodyRegion::SkullAndForehead,
+                    constrained: true,
+                    cover_radius_m: 0.04,
+                    cover_stiffness_n_per_m: None,
+                }],
+                payloads_kg: vec![0.0],
+                speeds_m_per_s: vec![0.25],
+                contact_area_m2: None,
+            };
+            let sim = |p: &ImpactParams, a: Actuator| {
+                simulate(p, a, RunOptions::default()).map_err(|e| e.to_string())
+            };
+            let row = hpea_sweep::evaluate(&spec, &spec.point(0), &sim);
+            let direct =
+                simulate(&ImpactParams::paper(), a, RunOptions::default()).map_err(|e| err(&e))?;
+            let f = row
+                .peak_force_n
+                .ok_or_else(|| format!("sweep point failed: {}", row.note))?;
+            Ok(Value::Number(
+                (f - direct.peak_force_n) / direct.peak_force_n,
+                format!(
+                    "sweep {f:.5} N, impact engine {:.5} N, verdict {}",
+                    direct.peak_force_n, row.verdict
+                ),
+            ))
+        }
+        Check::MaxSpeedClosedForm => {
+            let region = case.body_region.ok_or("needs `body_region`")?;
+            let constrained = case.constrained.ok_or("needs `constrained`")?;
+            let mut base = closed_form_params();
+            base.simulation.window_s = 0.2;
+            let spec = hpea_sweep::SweepSpec {
+                base,
+                actuators: vec![Actuator::Electric],
+                contact_points: vec![hpea_sweep::ContactPoint {
+                    label: "closed form".into(),
+                    contact_distance_m: 0.7,
+                    body_region: region,
+                    constrained,
+                    cover_radius_m: 0.04,
+                    cover_stiffness_n_per_m: None,
+                }],
+                payloads_kg: vec![0.0],
+                speeds_m_per_s: vec![0.0],
+                contact_area_m2: None,
+            };
+            let sim = |p: &ImpactParams, a: Actuator| {
+                simulate(p, a, RunOptions::default()).map_err(|e| e.to_string())
+            };
+            let m = hpea_sweep::max_speed(&spec, Actuator::Electric, 0, 0.0, &sim, 1e-3)
+                .map_err(|e| err(&e))?;
+            let v = m
+                .max_speed_m_per_s
+                .ok_or_else(|| format!("no max speed: {}", m.note))?;
+            let c = m.closed_form_max_speed_m_per_s.ok_or("no closed form")?;
+            Ok(Value::Against {
+                value: v,
+                reference: c,
+                detail: format!(
+                    "{} ({}), m_R = {:.4} kg, bisection {} steps, bracket {:.2e}, limited by {}",
+                    region,
+                    m.contact_type,
+                    m.robot_mass_kg,
+                    m.iterations,
+                    m.relative_bracket,
+                    m.limiting
+                ),
+            })
         }
         Check::DtHalving => {
             let a = need_actuator(case)?;

@@ -1,0 +1,556 @@
+//! `hpea sweep`, `hpea merge` and `hpea max-speed`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use hpea_impact::{simulate, Actuator, ImpactParams, ImpactResult, RunOptions};
+use hpea_iso15066::{BodyRegion, ContactType};
+use hpea_scenario::Scenario;
+use hpea_sweep::{parse_axis, ContactPoint, PointResult, Shard, SweepSpec};
+
+use crate::{Failure, ModelChoice, ValidateFormat};
+
+#[derive(Args)]
+pub struct SweepArgs {
+    /// Scenario file (TOML); its [sweep] section gives the axes.
+    scenario: Option<PathBuf>,
+    /// Output directory (results.csv, summary.json, plots).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Actuators, comma-separated.
+    #[arg(long, value_name = "LIST")]
+    actuators: Option<String>,
+    /// Approach speeds, m/s: a list or START:STOP:N.
+    #[arg(long, value_name = "LIST|START:STOP:N", allow_hyphen_values = true)]
+    speeds: Option<String>,
+    /// Contact distances, m: a list or START:STOP:N.
+    #[arg(long, value_name = "LIST|START:STOP:N", allow_hyphen_values = true)]
+    contact_distances: Option<String>,
+    /// Payload masses, kg: a list or START:STOP:N.
+    #[arg(long, value_name = "LIST|START:STOP:N", allow_hyphen_values = true)]
+    payloads_kg: Option<String>,
+    /// Body regions, comma-separated kebab-case names.
+    #[arg(long, value_name = "LIST")]
+    body_regions: Option<String>,
+    /// Whether the body regions are constrained (quasi-static limits) or free (transient).
+    #[arg(long, value_name = "BOOL")]
+    constrained: Option<bool>,
+    /// Impact model.
+    #[arg(long, value_enum, default_value_t = ModelChoice::Lumped)]
+    model: ModelChoice,
+    /// Observation window after contact onset, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    window: Option<f64>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Evaluate only the K-th of N deterministic slices.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Shard output directories.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct MaxSpeedArgs {
+    /// Scenario file (TOML).
+    scenario: Option<PathBuf>,
+    /// Actuator.
+    #[arg(long)]
+    actuator: String,
+    /// Body region (kebab case).
+    #[arg(long)]
+    body_region: String,
+    /// Contact distance (lever arm), m [default: the scenario's].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    contact_distance: Option<f64>,
+    /// Payload mass, kg [default: the scenario's].
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    payload_kg: Option<f64>,
+    /// Constrained (quasi-static) or free (transient) region [default: from the scenario's
+    /// contact type].
+    #[arg(long, value_name = "BOOL")]
+    constrained: Option<bool>,
+    /// Impact model.
+    #[arg(long, value_enum, default_value_t = ModelChoice::Lumped)]
+    model: ModelChoice,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ValidateFormat::Table)]
+    format: ValidateFormat,
+}
+
+fn load(path: &Option<PathBuf>) -> Result<Scenario, Failure> {
+    match path {
+        Some(p) => Scenario::load(p).map_err(Failure::input),
+        None => Ok(Scenario::paper()),
+    }
+}
+
+fn parse_actuators(text: &str) -> Result<Vec<Actuator>, Failure> {
+    text.split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<Actuator>()
+                .map_err(|e| Failure::input(format!("--actuators: {e}")))
+        })
+        .collect()
+}
+
+fn parse_regions(text: &str) -> Result<Vec<BodyRegion>, Failure> {
+    text.split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<BodyRegion>()
+                .map_err(|e| Failure::input(format!("--body-regions: {e}")))
+        })
+        .collect()
+}
+
+/// The simulation for a sweep point: the lumped model, or the full model with the valve
+/// models identified once per payload.
+struct Simulator {
+    model: ModelChoice,
+    scenario: Scenario,
+    valves: BTreeMap<u64, hpea_control::ValveModels>,
+}
+
+impl Simulator {
+    fn new(
+        scenario: &Scenario,
+        model: ModelChoice,
+        payloads: &[f64],
+        actuators: &[Actuator],
+    ) -> Result<Self, Failure> {
+        let mut valves = BTreeMap::new();
+        if model == ModelChoice::Full && actuators.iter().any(|a| a.is_pneumatic()) {
+            let h = scenario.validated_hpea().map_err(Failure::input)?;
+            for &m in payloads {
+                let mut p = scenario.params.clone();
+                p.payload.mass_kg = m;
+                let plant = hpea_coupled::impact_plant(&p, &h.plant);
+                let v = hpea_control::identify_valves(&plant, &h.identification)
+                    .map_err(Failure::input)?;
+                valves.insert(m.to_bits(), v);
+            }
+        }
+        Ok(Simulator {
+            model,
+            scenario: scenario.clone(),
+            valves,
+        })
+    }
+
+    fn run(&self, p: &ImpactParams, a: Actuator) -> Result<ImpactResult, String> {
+        if self.model == ModelChoice::Lumped || !a.is_pneumatic() {
+            return simulate(p, a, RunOptions::default()).map_err(|e| e.to_string());
+        }
+        let h = &self.scenario.hpea;
+        let valves = self
+            .valves
+            .get(&p.payload.mass_kg.to_bits())
+            .ok_or("no valve models for this payload")?;
+        let plant = hpea_coupled::impact_plant(p, &h.plant);
+        hpea_coupled::simulate_full(
+            p,
+            &plant,
+            &h.controller,
+            &h.full,
+            valves,
+            a,
+            RunOptions::default(),
+        )
+        .map(|r| r.result)
+        .map_err(|e| e.to_string())
+    }
+}
+
+/// The scenario's scene.
+pub fn build_scene(scenario: &Scenario) -> Result<hpea_scene::Scene, Failure> {
+    let params = scenario.scene.as_ref().ok_or_else(|| {
+        Failure::input(format!("scenario {}: no [scene] section", scenario.origin))
+    })?;
+    hpea_scene::Scene::new(params).map_err(|e| Failure::input(format!("[scene] {e}")))
+}
+
+fn build_spec(scenario: &Scenario, args: &SweepArgs) -> Result<SweepSpec, Failure> {
+    let sw = &scenario.sweep;
+    let p = &scenario.params;
+    let axis = |name: &str,
+                flag: &Option<String>,
+                file: &Option<Vec<f64>>,
+                default: f64|
+     -> Result<Vec<f64>, Failure> {
+        match flag {
+            Some(t) => parse_axis(name, t).map_err(Failure::input),
+            None => Ok(file.clone().unwrap_or_else(|| vec![default])),
+        }
+    };
+    let actuators = match &args.actuators {
+        Some(t) => parse_actuators(t)?,
+        None => sw
+            .actuators
+            .clone()
+            .unwrap_or_else(|| scenario.meta.actuators.clone()),
+    };
+    let speeds = axis(
+        "--speeds",
+        &args.speeds,
+        &sw.speeds_m_per_s,
+        p.simulation.speed_m_per_s,
+    )?;
+    let distances = axis(
+        "--contact-distances",
+        &args.contact_distances,
+        &sw.contact_distances_m,
+        p.simulation.contact_distance_m,
+    )?;
+    let payloads = axis(
+        "--payloads-kg",
+        &args.payloads_kg,
+        &sw.payloads_kg,
+        p.payload.mass_kg,
+    )?;
+    let regions = match &args.body_regions {
+        Some(t) => parse_regions(t)?,
+        None => sw
+            .body_regions
+            .clone()
+            .unwrap_or_else(|| vec![scenario.check.body_region]),
+    };
+    let constrained = args
+        .constrained
+        .or(sw.constrained)
+        .unwrap_or(scenario.check.contact_type == ContactType::QuasiStatic);
+    let mut base = p.clone();
+    let mut contact_points = Vec::new();
+    let use_scene = scenario.scene.is_some()
+        && args.contact_distances.is_none()
+        && sw.contact_distances_m.is_none();
+    if use_scene {
+        // The scene decides where the arm touches the person, the lever arm (d_i), the
+        // reflected mass (through the driven inertia) and the cover at each contact.
+        let scene = build_scene(scenario)?;
+        base.link.inertia_kg_m2 = scene.driven_inertia_kg_m2();
+        let contacts = scene
+            .first_contacts(1.0, 2.0 * std::f64::consts::PI)
+            .map_err(Failure::input)?;
+        if contacts.is_empty() {
+            return Err(Failure::input(
+                "[scene]: the swept arm reaches none of the bodies",
+            ));
+        }
+        for c in contacts {
+            contact_points.push(ContactPoint {
+                label: c.body.clone(),
+                contact_distance_m: c.lever_arm_m,
+                body_region: c.region,
+                constrained: c.constrained,
+                cover_radius_m: c.cover_radius_m,
+                cover_stiffness_n_per_m: Some(c.cover_stiffness_n_per_m),
+            });
+        }
+    }
+    for &region in if use_scene { &[][..] } else { &regions[..] } {
+        for &d in &distances {
+            contact_points.push(ContactPoint {
+                label: format!("d={d}"),
+                contact_distance_m: d,
+                body_region: region,
+                constrained,
+                cover_radius_m: sw.cover_radius_m,
+                cover_stiffness_n_per_m: None,
+            });
+        }
+    }
+    if let Some(w) = args.window {
+        base.simulation.window_s = w;
+    }
+    let spec = SweepSpec {
+        base,
+        actuators,
+        contact_points,
+        payloads_kg: payloads,
+        speeds_m_per_s: speeds,
+        contact_area_m2: sw.contact_area_m2,
+    };
+    spec.validate().map_err(Failure::input)?;
+    Ok(spec)
+}
+
+/// Runs `hpea sweep`.
+pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
+    let scenario = load(&args.scenario)?;
+    scenario.validated_params().map_err(Failure::input)?;
+    let spec = build_spec(&scenario, args)?;
+    let shard = match &args.shard {
+        Some(t) => Shard::parse(t).map_err(Failure::input)?,
+        None => Shard::ALL,
+    };
+    let sim = Simulator::new(&scenario, args.model, &spec.payloads_kg, &spec.actuators)?;
+    let run = |p: &ImpactParams, a: Actuator| sim.run(p, a);
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} points ({eta} left)",
+        )
+        .map_err(Failure::output)?,
+    );
+    let started = std::time::Instant::now();
+    let progress = |done: u64, total: u64| {
+        // Only runs that take a while show the bar.
+        if started.elapsed().as_secs_f64() > 1.0 {
+            bar.set_length(total);
+            bar.set_position(done);
+        }
+    };
+    let summary = hpea_sweep::run_sweep(&spec, &run, shard, args.threads, &args.out, &progress)
+        .map_err(|e| match e {
+            hpea_sweep::SweepError::InvalidParameter { .. } => Failure::input(e),
+            _ => Failure::output(e),
+        })?;
+    bar.finish_and_clear();
+    if shard == Shard::ALL {
+        write_plots(&spec, &args.out)?;
+        if scenario.scene.is_some() {
+            crate::scene::plot_cell(&build_scene(&scenario)?, &args.out.join("cell.svg"))?;
+        }
+    }
+    println!(
+        "{} of {} points ({}), overall verdict {}",
+        summary.points,
+        summary.total_points,
+        summary.shards.join(", "),
+        summary.overall_verdict
+    );
+    for (k, g) in &summary.groups {
+        println!(
+            "  {k}: {} PASS, {} FAIL, {} NOT-PERMISSIBLE, {} INCONCLUSIVE, {} ERROR; max peak {} N; all pass up to {} m/s",
+            g.pass,
+            g.fail,
+            g.not_permissible,
+            g.inconclusive,
+            g.error,
+            g.max_peak_force_n.map_or("-".into(), |f| format!("{f:.2}")),
+            g.max_all_pass_speed_m_per_s.map_or("-".into(), |v| format!("{v}"))
+        );
+    }
+    println!("wrote {}", args.out.join("results.csv").display());
+    Ok(())
+}
+
+/// Heat maps of the peak force over speed x contact distance per actuator (the worst over
+/// payloads and regions) with the smallest applicable limit as contour, and the fastest
+/// passing grid speed along the arm.
+fn write_plots(spec: &SweepSpec, out: &Path) -> Result<(), Failure> {
+    let path = out.join("results.csv");
+    let mut reader = csv::Reader::from_path(&path)
+        .map_err(|e| Failure::output(format!("{}: {e}", path.display())))?;
+    // (actuator, distance bits, speed bits) -> (max peak, min limit, all pass)
+    let mut grid: BTreeMap<(String, u64, u64), (f64, f64, bool)> = BTreeMap::new();
+    for row in reader.deserialize::<PointResult>() {
+        let r = row.map_err(|e| Failure::output(format!("{}: {e}", path.display())))?;
+        let e = grid
+            .entry((
+                r.actuator.clone(),
+                r.contact_distance_m.to_bits(),
+                r.speed_m_per_s.to_bits(),
+            ))
+            .or_insert((f64::NAN, f64::INFINITY, true));
+        if let Some(f) = r.peak_force_n {
+            e.0 = if e.0.is_nan() { f } else { e.0.max(f) };
+        }
+        e.1 = e.1.min(r.limit_n.unwrap_or(0.0));
+        e.2 &= r.verdict == "PASS";
+    }
+    let mut speeds: Vec<f64> = spec.speeds_m_per_s.clone();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let mut dists: Vec<f64> = spec
+        .contact_points
+        .iter()
+        .map(|c| c.contact_distance_m)
+        .collect();
+    dists.sort_by(f64::total_cmp);
+    dists.dedup();
+    let mut maps = Vec::new();
+    let mut lines = Vec::new();
+    for a in &spec.actuators {
+        let name = a.name().to_string();
+        let mut z = Vec::new();
+        let mut limit = f64::INFINITY;
+        let mut best = Vec::new();
+        for &d in &dists {
+            let mut row = Vec::new();
+            let mut fastest = f64::NAN;
+            for &v in &speeds {
+                let cell = grid.get(&(name.clone(), d.to_bits(), v.to_bits()));
+                row.push(cell.map_or(f64::NAN, |c| c.0));
+                if let Some(c) = cell {
+                    limit = limit.min(c.1);
+                    if c.2
+                        && (fastest.is_nan() || v > fastest)
+                        && speeds.iter().filter(|&&w| w <= v).all(|&w| {
+                            grid.get(&(name.clone(), d.to_bits(), w.to_bits()))
+                                .is_some_and(|c| c.2)
+                        })
+                    {
+                        fastest = v;
+                    }
+                }
+            }
+            z.push(row);
+            best.push(if fastest.is_nan() { 0.0 } else { fastest });
+        }
+        let contour = (limit.is_finite() && limit > 0.0)
+            .then(|| (limit, format!("ISO/TS 15066 limit {limit} N")));
+        if speeds.len() > 1 || dists.len() > 1 {
+            maps.push(hpea_plot::Heatmap {
+                title: name.clone(),
+                x_label: "speed [m/s]".into(),
+                y_label: "contact distance [m]".into(),
+                z_label: "peak force [N]".into(),
+                x: speeds.clone(),
+                y: dists.clone(),
+                z,
+                contour,
+            });
+        }
+        lines.push(hpea_plot::Line {
+            label: name,
+            x: dists.clone(),
+            y: best,
+            color: Some(hpea_plot::series_color(a.name(), lines.len())),
+            dashed: false,
+        });
+    }
+    let plot_err = |p: &Path, e: hpea_plot::PlotError| {
+        Failure::output(format!("cannot plot {}: {e}", p.display()))
+    };
+    if !maps.is_empty() {
+        let p = out.join("peak_force.svg");
+        hpea_plot::plot_heatmaps(
+            &maps,
+            "Peak impact force over speed and contact distance",
+            &p,
+        )
+        .map_err(|e| plot_err(&p, e))?;
+    }
+    if dists.len() > 1 {
+        let p = out.join("max_passing_speed.svg");
+        let panel = hpea_plot::Panel {
+            y_label: "fastest passing grid speed [m/s]".into(),
+            x_label: "contact distance [m]".into(),
+            lines,
+        };
+        hpea_plot::plot_lines(
+            &[panel],
+            "Fastest speed on the grid that passes at every slower speed",
+            &p,
+        )
+        .map_err(|e| plot_err(&p, e))?;
+    }
+    Ok(())
+}
+
+/// Runs `hpea merge`.
+pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
+    let s = hpea_sweep::merge(&args.dirs, &args.out).map_err(|e| match e {
+        hpea_sweep::SweepError::InvalidParameter { .. } => Failure::input(e),
+        _ => Failure::input(e),
+    })?;
+    println!(
+        "merged {} of {} points from shards {}, overall verdict {}",
+        s.points,
+        s.total_points,
+        s.shards.join(", "),
+        s.overall_verdict
+    );
+    if s.points != s.total_points {
+        println!(
+            "note: {} points are missing (not every shard was merged)",
+            s.total_points - s.points
+        );
+    }
+    println!("wrote {}", args.out.join("results.csv").display());
+    Ok(())
+}
+
+/// Runs `hpea max-speed`.
+pub fn max_speed(args: &MaxSpeedArgs) -> Result<(), Failure> {
+    let scenario = load(&args.scenario)?;
+    scenario.validated_params().map_err(Failure::input)?;
+    let actuator: Actuator = args
+        .actuator
+        .parse()
+        .map_err(|e| Failure::input(format!("--actuator: {e}")))?;
+    let region: BodyRegion = args
+        .body_region
+        .parse()
+        .map_err(|e| Failure::input(format!("--body-region: {e}")))?;
+    let p = &scenario.params;
+    let d = args
+        .contact_distance
+        .unwrap_or(p.simulation.contact_distance_m);
+    let payload = args.payload_kg.unwrap_or(p.payload.mass_kg);
+    let constrained = args
+        .constrained
+        .unwrap_or(scenario.check.contact_type == ContactType::QuasiStatic);
+    let spec = SweepSpec {
+        base: p.clone(),
+        actuators: vec![actuator],
+        contact_points: vec![ContactPoint {
+            label: format!("d={d}"),
+            contact_distance_m: d,
+            body_region: region,
+            constrained,
+            cover_radius_m: scenario.sweep.cover_radius_m,
+            cover_stiffness_n_per_m: None,
+        }],
+        payloads_kg: vec![payload],
+        speeds_m_per_s: vec![0.0],
+        contact_area_m2: scenario.sweep.contact_area_m2,
+    };
+    spec.validate().map_err(Failure::input)?;
+    let sim = Simulator::new(&scenario, args.model, &[payload], &[actuator])?;
+    let run = |p: &ImpactParams, a: Actuator| sim.run(p, a);
+    let m =
+        hpea_sweep::max_speed(&spec, actuator, 0, payload, &run, 1e-3).map_err(Failure::input)?;
+    match args.format {
+        ValidateFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&m).map_err(Failure::output)?
+        ),
+        ValidateFormat::Table => {
+            println!(
+                "largest permissible speed: {} at d = {} m on {} ({}), payload {} kg",
+                m.actuator, m.contact_distance_m, m.body_region, m.contact_type, m.payload_kg
+            );
+            println!(
+                "  simulated (bisection to 0.1 %): {}",
+                m.max_speed_m_per_s.map_or("none".to_string(), |v| format!(
+                    "{v:.4} m/s (limited by {})",
+                    m.limiting
+                ))
+            );
+            println!(
+                "  Annex A closed form F/sqrt(mu k): {} (m_R = {:.4} kg)",
+                m.closed_form_max_speed_m_per_s
+                    .map_or("none".to_string(), |v| format!("{v:.4} m/s")),
+                m.robot_mass_kg
+            );
+            if !m.note.is_empty() {
+                println!("  note: {}", m.note);
+            }
+        }
+    }
+    Ok(())
+}
