@@ -1032,6 +1032,38 @@ mod tests {
     }
 
     proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        #[test]
+        fn no_panic_and_no_non_finite_output_for_valid_points(
+            speed in 0.0f64..2.0,
+            distance in 0.2f64..1.5,
+            payload in 0.0f64..5.0,
+            region in 0usize..12,
+            constrained in proptest::bool::ANY,
+            actuator in 0usize..3,
+        ) {
+            let mut s = spec();
+            s.actuators = vec![Actuator::ALL[actuator]];
+            s.contact_points = vec![ContactPoint {
+                label: "p".into(),
+                contact_distance_m: distance,
+                body_region: BodyRegion::ALL[region],
+                constrained,
+                cover_radius_m: 0.04,
+                cover_stiffness_n_per_m: None,
+            }];
+            s.payloads_kg = vec![payload];
+            s.speeds_m_per_s = vec![speed];
+            let row = evaluate(&s, &s.point(0), &lumped);
+            proptest::prop_assert!(["PASS", "FAIL", "NOT-PERMISSIBLE", "INCONCLUSIVE", "ERROR"].contains(&row.verdict.as_str()));
+            for v in [row.peak_force_n, row.margin_n, row.peak_pressure_pa, row.pressure_margin_pa].into_iter().flatten() {
+                proptest::prop_assert!(v.is_finite(), "{row:?}");
+            }
+            if row.verdict == "PASS" {
+                proptest::prop_assert!(row.margin_n.unwrap() >= 0.0 && row.pressure_margin_pa.unwrap() >= 0.0);
+            }
+        }
+
         // Above about 0.25 m/s the electric peak is the impact itself and grows with speed.
         // Below it the peak is set by the saturated controller pressing the clamped head
         // (56.4 N plus what friction holds, 61.5 N over a long window) and is flat in speed,
