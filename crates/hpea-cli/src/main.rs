@@ -56,6 +56,8 @@ enum Command {
     MaxSpeed(Box<sweep::MaxSpeedArgs>),
     /// What a scenario's scene holds and where the swept arm touches the person.
     Scene(scene::SceneArgs),
+    /// Write the safety sign-off report (HTML with plots, JSON, CSV).
+    Report(ReportArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -90,6 +92,18 @@ enum AirChoice {
     PaperTable,
     Eq49Printed,
     ImpactPoint,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// Scenario file (TOML). Without it, the paper's scenario.
+    scenario: Option<PathBuf>,
+    /// Output directory (index.html, report.json, CSV files, SVG figures).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Also print index.html to report.pdf with headless Chromium, where it is installed.
+    #[arg(long)]
+    pdf: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -200,6 +214,7 @@ fn main() -> ExitCode {
         Some(Command::Merge(args)) => sweep::merge(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::MaxSpeed(args)) => sweep::max_speed(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Scene(args)) => scene::scene(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Report(args)) => report(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     match result {
@@ -341,6 +356,7 @@ fn default_run() -> Result<ExitCode, Failure> {
     for w in &written {
         println!("wrote {}", w.display());
     }
+    write_report(&scenario, &out.join("report"), false)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -475,6 +491,36 @@ fn apply_overrides(scenario: &mut Scenario, args: &ImpactArgs) -> Result<(), Fai
             .map_err(|e| Failure::input(format!("--contact-type: {e}")))?;
     }
     Ok(())
+}
+
+fn write_report(scenario: &Scenario, out: &Path, pdf: bool) -> Result<(), Failure> {
+    let progress = |step: &str| eprintln!("report: {step}");
+    let written = hpea_report::write_report(scenario, out, &progress).map_err(|e| match e {
+        hpea_report::ReportError::Input(m) => Failure::input(m),
+        other => Failure::output(other),
+    })?;
+    println!(
+        "report: {} (overall verdict {}), with report.json and CSV tables",
+        out.join("index.html").display(),
+        written.report.overall_verdict
+    );
+    if pdf {
+        match hpea_report::write_pdf(out).map_err(Failure::output)? {
+            Some(p) => println!("report: {}", p.display()),
+            None => eprintln!(
+                "report: no PDF written: Chromium is not installed (Debian: apt-get install chromium); open index.html in a browser and print it to PDF (the page has an A4 print style)"
+            ),
+        }
+    }
+    Ok(())
+}
+
+fn report(args: &ReportArgs) -> Result<(), Failure> {
+    let scenario = match &args.scenario {
+        Some(p) => Scenario::load(p).map_err(Failure::input)?,
+        None => Scenario::paper(),
+    };
+    write_report(&scenario, &args.out, args.pdf)
 }
 
 fn validate(format: ValidateFormat) -> Result<ExitCode, Failure> {

@@ -7,7 +7,7 @@ use clap::Args;
 use hpea_impact::{simulate, Actuator, ImpactParams, ImpactResult, RunOptions};
 use hpea_iso15066::{BodyRegion, ContactType};
 use hpea_scenario::Scenario;
-use hpea_sweep::{parse_axis, ContactPoint, PointResult, Shard, SweepSpec};
+use hpea_sweep::{parse_axis, ContactPoint, Shard, SweepSpec};
 
 use crate::{Failure, ModelChoice, ValidateFormat};
 
@@ -235,6 +235,11 @@ fn build_spec(scenario: &Scenario, args: &SweepArgs) -> Result<SweepSpec, Failur
     let use_scene = scenario.scene.is_some()
         && args.contact_distances.is_none()
         && sw.contact_distances_m.is_none();
+    if use_scene && (args.body_regions.is_some() || args.constrained.is_some()) {
+        return Err(Failure::input(
+            "--body-regions / --constrained: with a [scene] the body regions and whether they are constrained come from the scene's bodies",
+        ));
+    }
     if use_scene {
         // The scene decides where the arm touches the person, the lever arm (d_i), the
         // reflected mass (through the driven inertia) and the cover at each contact.
@@ -347,118 +352,10 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Heat maps of the peak force over speed x contact distance per actuator (the worst over
-/// payloads and regions) with the smallest applicable limit as contour, and the fastest
-/// passing grid speed along the arm.
 fn write_plots(spec: &SweepSpec, out: &Path) -> Result<(), Failure> {
-    let path = out.join("results.csv");
-    let mut reader = csv::Reader::from_path(&path)
-        .map_err(|e| Failure::output(format!("{}: {e}", path.display())))?;
-    // (actuator, distance bits, speed bits) -> (max peak, min limit, all pass)
-    let mut grid: BTreeMap<(String, u64, u64), (f64, f64, bool)> = BTreeMap::new();
-    for row in reader.deserialize::<PointResult>() {
-        let r = row.map_err(|e| Failure::output(format!("{}: {e}", path.display())))?;
-        let e = grid
-            .entry((
-                r.actuator.clone(),
-                r.contact_distance_m.to_bits(),
-                r.speed_m_per_s.to_bits(),
-            ))
-            .or_insert((f64::NAN, f64::INFINITY, true));
-        if let Some(f) = r.peak_force_n {
-            e.0 = if e.0.is_nan() { f } else { e.0.max(f) };
-        }
-        e.1 = e.1.min(r.limit_n.unwrap_or(0.0));
-        e.2 &= r.verdict == "PASS";
-    }
-    let mut speeds: Vec<f64> = spec.speeds_m_per_s.clone();
-    speeds.sort_by(f64::total_cmp);
-    speeds.dedup();
-    let mut dists: Vec<f64> = spec
-        .contact_points
-        .iter()
-        .map(|c| c.contact_distance_m)
-        .collect();
-    dists.sort_by(f64::total_cmp);
-    dists.dedup();
-    let mut maps = Vec::new();
-    let mut lines = Vec::new();
-    for a in &spec.actuators {
-        let name = a.name().to_string();
-        let mut z = Vec::new();
-        let mut limit = f64::INFINITY;
-        let mut best = Vec::new();
-        for &d in &dists {
-            let mut row = Vec::new();
-            let mut fastest = f64::NAN;
-            for &v in &speeds {
-                let cell = grid.get(&(name.clone(), d.to_bits(), v.to_bits()));
-                row.push(cell.map_or(f64::NAN, |c| c.0));
-                if let Some(c) = cell {
-                    limit = limit.min(c.1);
-                    if c.2
-                        && (fastest.is_nan() || v > fastest)
-                        && speeds.iter().filter(|&&w| w <= v).all(|&w| {
-                            grid.get(&(name.clone(), d.to_bits(), w.to_bits()))
-                                .is_some_and(|c| c.2)
-                        })
-                    {
-                        fastest = v;
-                    }
-                }
-            }
-            z.push(row);
-            best.push(if fastest.is_nan() { 0.0 } else { fastest });
-        }
-        let contour = (limit.is_finite() && limit > 0.0)
-            .then(|| (limit, format!("ISO/TS 15066 limit {limit} N")));
-        if speeds.len() > 1 || dists.len() > 1 {
-            maps.push(hpea_plot::Heatmap {
-                title: name.clone(),
-                x_label: "speed [m/s]".into(),
-                y_label: "contact distance [m]".into(),
-                z_label: "peak force [N]".into(),
-                x: speeds.clone(),
-                y: dists.clone(),
-                z,
-                contour,
-            });
-        }
-        lines.push(hpea_plot::Line {
-            label: name,
-            x: dists.clone(),
-            y: best,
-            color: Some(hpea_plot::series_color(a.name(), lines.len())),
-            dashed: false,
-        });
-    }
-    let plot_err = |p: &Path, e: hpea_plot::PlotError| {
-        Failure::output(format!("cannot plot {}: {e}", p.display()))
-    };
-    if !maps.is_empty() {
-        let p = out.join("peak_force.svg");
-        hpea_plot::plot_heatmaps(
-            &maps,
-            "Peak impact force over speed and contact distance",
-            &p,
-        )
-        .map_err(|e| plot_err(&p, e))?;
-    }
-    if dists.len() > 1 {
-        let p = out.join("max_passing_speed.svg");
-        let panel = hpea_plot::Panel {
-            y_label: "fastest passing grid speed [m/s]".into(),
-            x_label: "contact distance [m]".into(),
-            lines,
-        };
-        hpea_plot::plot_lines(
-            &[panel],
-            "Fastest speed on the grid that passes at every slower speed",
-            &p,
-        )
-        .map_err(|e| plot_err(&p, e))?;
-    }
-    Ok(())
+    hpea_report::plots::sweep_plots(spec, out)
+        .map(|_| ())
+        .map_err(|e| Failure::output(e.to_string()))
 }
 
 /// Runs `hpea merge`.

@@ -18,6 +18,8 @@ const MIN_STEP_RAD: f64 = 1e-4;
 const MAX_STEP_RAD: f64 = 0.05;
 /// Gap at which the contact geometry is evaluated just before the touch, in m.
 const GEOMETRY_GAP_M: f64 = 1e-7;
+/// Distance at which a non-converged cast still counts as a touch, in m.
+const GRAZE_M: f64 = 1e-9;
 /// Lever arms below this give an infinite effective mass.
 const MIN_LEVER_ARM_M: f64 = 1e-12;
 
@@ -121,7 +123,8 @@ impl Pair<'_> {
         )
         .map_err(|_| self.unsupported())?;
         let Some(contact) = contact else {
-            // Not expected: the part is within a hair of the body at `before`.
+            // Unreachable in practice: the part is within a hair of the body at `before`,
+            // far inside the 1 m prediction distance.
             return Err(self.unsupported());
         };
         let rot = Rotation::from_rotation_z(self.direction * back);
@@ -173,7 +176,9 @@ impl Pair<'_> {
                     ShapeCastStatus::Converged | ShapeCastStatus::OutOfIterations
                 );
                 let toi = hit.time_of_impact.clamp(t0, t1);
-                if converged || self.distance(toi)? <= 1e3 * GEOMETRY_GAP_M {
+                // A cast that did not converge is kept only if the shapes really touch
+                // there; otherwise the overlap test below decides.
+                if converged || self.distance(toi)? <= GRAZE_M {
                     return self.touch_at(toi).map(Some);
                 }
             }

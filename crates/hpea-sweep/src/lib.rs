@@ -143,12 +143,20 @@ impl SweepSpec {
         nonempty("speeds", self.speeds_m_per_s.len())?;
         for &v in &self.speeds_m_per_s {
             if !(v.is_finite() && (0.0..=10.0).contains(&v)) {
-                return Err(invalid("speeds", v, "finite speeds in [0, 10] m/s"));
+                return Err(invalid(
+                    "speeds (--speeds, sweep.speeds_m_per_s)",
+                    v,
+                    "finite speeds in [0, 10] m/s",
+                ));
             }
         }
         for &m in &self.payloads_kg {
             if !(m.is_finite() && (0.0..=1000.0).contains(&m)) {
-                return Err(invalid("payloads", m, "finite masses in [0, 1000] kg"));
+                return Err(invalid(
+                    "payloads (--payloads-kg, sweep.payloads_kg)",
+                    m,
+                    "finite masses in [0, 1000] kg",
+                ));
             }
         }
         for c in &self.contact_points {
@@ -635,8 +643,36 @@ pub fn merge(dirs: &[PathBuf], out_dir: &Path) -> Result<Summary, SweepError> {
         shards.extend(s.shards);
     }
     std::fs::create_dir_all(out_dir).map_err(|e| io_err(out_dir, e))?;
+    // Written to a temporary file and renamed at the end: a failed merge leaves no result,
+    // and an output directory that is also an input is read completely before it changes.
     let out = out_dir.join("results.csv");
-    let file = std::fs::File::create(&out).map_err(|e| io_err(&out, e))?;
+    let tmp = out_dir.join(".results.csv.partial");
+    let result = merge_into(&mut readers, &tmp, total_points, shards);
+    match result {
+        Ok(summary) => {
+            std::fs::rename(&tmp, &out).map_err(|e| io_err(&out, e))?;
+            write_summary(out_dir, &summary)?;
+            Ok(summary)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+type ShardReader = (
+    PathBuf,
+    csv::DeserializeRecordsIntoIter<std::fs::File, PointResult>,
+);
+
+fn merge_into(
+    readers: &mut [ShardReader],
+    out: &Path,
+    total_points: u64,
+    shards: Vec<String>,
+) -> Result<Summary, SweepError> {
+    let file = std::fs::File::create(out).map_err(|e| io_err(out, e))?;
     let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let mut heads: Vec<Option<PointResult>> = Vec::new();
     for (path, it) in readers.iter_mut() {
@@ -659,16 +695,15 @@ pub fn merge(dirs: &[PathBuf], out_dir: &Path) -> Result<Summary, SweepError> {
             ));
         }
         last = Some(row.index);
-        w.serialize(&row).map_err(|e| io_err(&out, e))?;
+        w.serialize(&row).map_err(|e| io_err(out, e))?;
         acc.add(&row);
         let (path, it) = &mut readers[i];
         heads[i] = it.next().transpose().map_err(|e| io_err(path, e))?;
     }
-    w.flush().map_err(|e| io_err(&out, e))?;
+    w.flush().map_err(|e| io_err(out, e))?;
     let mut summary = acc.finish();
     summary.total_points = total_points;
     summary.shards = shards;
-    write_summary(out_dir, &summary)?;
     Ok(summary)
 }
 

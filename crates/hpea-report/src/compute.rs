@@ -1,0 +1,350 @@
+//! What goes into the report: the impacts, a sweep, the largest permissible speeds, the
+//! validation run and the assumptions, computed from a scenario.
+
+use std::path::Path;
+
+use hpea_impact::{
+    simulate, Actuator, AirStiffnessModel, ImpactParams, ImpactResult, InitialState, RunOptions,
+};
+use hpea_iso15066::{BodyRegion, ContactType};
+use hpea_scenario::Scenario;
+use hpea_sweep::{ContactPoint, SweepSpec};
+use sha2::{Digest, Sha256};
+
+use crate::model::*;
+use crate::ReportError;
+
+/// The simulation used for every impact of the report (lumped model).
+pub fn lumped(p: &ImpactParams, a: Actuator) -> Result<ImpactResult, String> {
+    simulate(p, a, RunOptions::default()).map_err(|e| e.to_string())
+}
+
+/// SHA-256 of the resolved parameters (impact, plant, controller, sweep), as canonical JSON.
+pub fn parameter_hash(scenario: &Scenario) -> Result<String, ReportError> {
+    #[derive(serde::Serialize)]
+    struct Resolved<'a> {
+        impact: &'a ImpactParams,
+        plant: &'a hpea_plant::PlantParams,
+        controller: &'a hpea_control::ControllerParams,
+        sweep: &'a hpea_scenario::SweepSection,
+        check: &'a hpea_scenario::CheckSpec,
+        scene: &'a Option<hpea_scene::SceneParams>,
+    }
+    let r = Resolved {
+        impact: &scenario.params,
+        plant: &scenario.hpea.plant,
+        controller: &scenario.hpea.controller,
+        sweep: &scenario.sweep,
+        check: &scenario.check,
+        scene: &scenario.scene,
+    };
+    let text = serde_json::to_string(&r).map_err(|e| ReportError::Internal(e.to_string()))?;
+    let digest = Sha256::digest(text.as_bytes());
+    Ok(digest.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// UTC now as ISO 8601 (`YYYY-MM-DDTHH:MM:SSZ`), from the system clock.
+pub fn utc_now() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let days = (secs / 86_400) as i64;
+    let rem = secs % 86_400;
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        (rem / 60) % 60,
+        rem % 60
+    )
+}
+
+/// The body regions the report covers: the sweep's, or the scenario's check region.
+fn regions(scenario: &Scenario) -> Vec<BodyRegion> {
+    scenario
+        .sweep
+        .body_regions
+        .clone()
+        .unwrap_or_else(|| vec![scenario.check.body_region])
+}
+
+fn constrained(scenario: &Scenario) -> bool {
+    scenario
+        .sweep
+        .constrained
+        .unwrap_or(scenario.check.contact_type == ContactType::QuasiStatic)
+}
+
+fn point(scenario: &Scenario, region: BodyRegion, d: f64) -> ContactPoint {
+    ContactPoint {
+        label: format!("d={d}"),
+        contact_distance_m: d,
+        body_region: region,
+        constrained: constrained(scenario),
+        cover_radius_m: scenario.sweep.cover_radius_m,
+        cover_stiffness_n_per_m: None,
+    }
+}
+
+/// The impacts at the scenario's speed and distance, with their traces.
+pub fn impacts(scenario: &Scenario) -> Result<Vec<(ImpactResult, ImpactRow)>, ReportError> {
+    let p = scenario
+        .validated_params()
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    let mut out = Vec::new();
+    for &a in &scenario.meta.actuators {
+        let r = simulate(
+            p,
+            a,
+            RunOptions {
+                record_trace: true,
+                max_trace_rows: 4000,
+            },
+        )
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+        let check = scenario
+            .assess(&r)
+            .map_err(|e| ReportError::Input(e.to_string()))?;
+        let row = ImpactRow {
+            actuator: a.name().into(),
+            speed_m_per_s: r.speed_m_per_s,
+            contact_distance_m: r.contact_distance_m,
+            window_s: r.window_s,
+            peak_force_n: r.peak_force_n,
+            time_of_peak_s: r.time_of_peak_s,
+            first_contact_peak_force_n: r.first_contact_peak_force_n,
+            max_skull_deflection_m: r.max_skull_deflection_m,
+            contact_lost: r.contact_lost,
+            final_force_n: r.final_force_n,
+            air_stiffness_n_per_m: r.air_stiffness_n_per_m,
+            verdict: check.verdict.as_str().into(),
+            note: check.force.note().unwrap_or_default().into(),
+        };
+        out.push((r, row));
+    }
+    Ok(out)
+}
+
+/// The verdict summary: per actuator and region, the point at the scenario's speed and
+/// distance (force and pressure) and the largest permissible speed beside Annex A.
+pub fn summary(
+    scenario: &Scenario,
+    progress: &dyn Fn(&str),
+) -> Result<Vec<SummaryRow>, ReportError> {
+    let p = scenario
+        .validated_params()
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    let mut rows = Vec::new();
+    for &a in &scenario.meta.actuators {
+        for region in regions(scenario) {
+            progress(&format!("largest permissible speed: {a} on {region}"));
+            let cp = point(scenario, region, p.simulation.contact_distance_m);
+            let spec = SweepSpec {
+                base: p.clone(),
+                actuators: vec![a],
+                contact_points: vec![cp.clone()],
+                payloads_kg: vec![p.payload.mass_kg],
+                speeds_m_per_s: vec![p.simulation.speed_m_per_s],
+                contact_area_m2: scenario.sweep.contact_area_m2,
+            };
+            let row = hpea_sweep::evaluate(&spec, &spec.point(0), &lumped);
+            let m = hpea_sweep::max_speed(&spec, a, 0, p.payload.mass_kg, &lumped, 1e-3)
+                .map_err(|e| ReportError::Input(e.to_string()))?;
+            rows.push(SummaryRow {
+                actuator: a.name().into(),
+                body_region: region.as_str().into(),
+                contact_type: cp.contact_type().as_str().into(),
+                speed_m_per_s: p.simulation.speed_m_per_s,
+                contact_distance_m: p.simulation.contact_distance_m,
+                peak_force_n: row.peak_force_n,
+                force_limit_n: row.limit_n,
+                force_margin_n: row.margin_n,
+                peak_pressure_pa: row.peak_pressure_pa,
+                pressure_limit_pa: row.pressure_limit_pa,
+                pressure_margin_pa: row.pressure_margin_pa,
+                verdict: row.verdict,
+                note: row.note,
+                max_speed_m_per_s: m.max_speed_m_per_s,
+                closed_form_max_speed_m_per_s: m.closed_form_max_speed_m_per_s,
+                max_speed_note: m.note,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The sweep of the report: the scenario's axes, or a default grid around its speed and
+/// contact distance (speeds 0.1-1.0 m/s, distances 0.3-0.9 m).
+pub fn sweep_spec(scenario: &Scenario) -> SweepSpec {
+    let p = &scenario.params;
+    let sw = &scenario.sweep;
+    let speeds = sw
+        .speeds_m_per_s
+        .clone()
+        .unwrap_or_else(|| (1..=10).map(|i| 0.1 * i as f64).collect());
+    let distances = sw
+        .contact_distances_m
+        .clone()
+        .unwrap_or_else(|| (0..7).map(|i| 0.3 + 0.1 * i as f64).collect());
+    let mut contact_points = Vec::new();
+    for region in regions(scenario) {
+        for &d in &distances {
+            contact_points.push(point(scenario, region, d));
+        }
+    }
+    SweepSpec {
+        base: p.clone(),
+        actuators: sw
+            .actuators
+            .clone()
+            .unwrap_or_else(|| scenario.meta.actuators.clone()),
+        contact_points,
+        payloads_kg: sw
+            .payloads_kg
+            .clone()
+            .unwrap_or_else(|| vec![p.payload.mass_kg]),
+        speeds_m_per_s: speeds,
+        contact_area_m2: sw.contact_area_m2,
+    }
+}
+
+/// Runs the sweep into `dir` and summarises it.
+pub fn sweep(scenario: &Scenario, dir: &Path) -> Result<(SweepSpec, SweepPart), ReportError> {
+    let spec = sweep_spec(scenario);
+    let s = hpea_sweep::run_sweep(
+        &spec,
+        &lumped,
+        hpea_sweep::Shard::ALL,
+        None,
+        dir,
+        &|_, _| {},
+    )
+    .map_err(|e| ReportError::Input(e.to_string()))?;
+    let groups = s
+        .groups
+        .iter()
+        .map(|(k, g)| {
+            let (a, r) = k.split_once('/').unwrap_or((k.as_str(), ""));
+            SweepGroup {
+                actuator: a.into(),
+                body_region: r.into(),
+                points: g.points,
+                pass: g.pass,
+                fail: g.fail,
+                not_permissible: g.not_permissible,
+                inconclusive: g.inconclusive,
+                error: g.error,
+                max_peak_force_n: g.max_peak_force_n,
+                min_margin_n: g.min_margin_n,
+            }
+        })
+        .collect();
+    let mut distances: Vec<f64> = spec
+        .contact_points
+        .iter()
+        .map(|c| c.contact_distance_m)
+        .collect();
+    distances.dedup();
+    let part = SweepPart {
+        points: s.points,
+        speeds_m_per_s: spec.speeds_m_per_s.clone(),
+        contact_distances_m: distances,
+        payloads_kg: spec.payloads_kg.clone(),
+        groups,
+        results_csv: "results.csv".into(),
+    };
+    Ok((spec, part))
+}
+
+/// The validation run.
+pub fn validation() -> Result<ValidationPart, ReportError> {
+    let outcomes = hpea_validation::run_all().map_err(|e| ReportError::Internal(e.to_string()))?;
+    let count =
+        |s: hpea_validation::Status| outcomes.iter().filter(|o| o.status == s).count() as u64;
+    Ok(ValidationPart {
+        passed: count(hpea_validation::Status::Pass),
+        failed: count(hpea_validation::Status::Fail),
+        reported: count(hpea_validation::Status::Info),
+        cases: outcomes
+            .into_iter()
+            .map(|o| ValidationRow {
+                id: o.id,
+                status: o.status.to_string(),
+                value: o.value.filter(|v| v.is_finite()),
+                reference: o.reference.filter(|v| v.is_finite()),
+                tolerance: o.tolerance,
+                unit: o.unit,
+                detail: o.detail,
+                source: o.source,
+            })
+            .collect(),
+    })
+}
+
+/// Assumptions and limitations of the options actually used.
+pub fn assumptions(scenario: &Scenario) -> Vec<String> {
+    let p = &scenario.params;
+    let s = &p.simulation;
+    let mut out = vec![
+        "Impact model: the lumped constrained-impact models of Rouzbeh et al. 2019, section VII (linear cover and skull springs in series, Karnopp friction, controllers sampled with a zero-order hold). The paper's numbers for the impacts are simulations; its control results (Tables 5-6) are hardware measurements, which this tool reproduces only in simulation.".to_string(),
+        format!(
+            "Observation window {:.3} s after contact onset: the pneumatic and hybrid peaks depend on it (the desired position keeps advancing into a constrained body); a peak at the end of the window is INCONCLUSIVE, never PASS.",
+            s.window_s
+        ),
+        format!(
+            "Initial state at contact onset: {} ({}).",
+            match s.initial_state {
+                InitialState::ZeroError => "zero-error",
+                InitialState::SteadyLag => "steady-lag",
+            },
+            match s.initial_state {
+                InitialState::ZeroError => "zero tracking error, every body at the approach speed: reproduces the paper's 63.1 N",
+                InitialState::SteadyLag => "the steady pre-contact tracking lag: about 7 % higher electric peaks than zero-error",
+            }
+        ),
+        format!(
+            "Karnopp zero-velocity band {} m/s; integration step {} s; controller period {} s.",
+            s.zero_velocity_band_m_per_s, s.dt_s, s.controller_period_s
+        ),
+        format!(
+            "Air stiffness of the pneumatic and hybrid models: {} ({}).",
+            p.pneumatic.air.model.name(),
+            match p.pneumatic.air.model {
+                AirStiffnessModel::PaperTable => "Table 2's 490 N/m; the full plant identifies 41 N/m at 90 deg (hpea identify-air), so this value is about 12 times stiffer than the hardware's air",
+                AirStiffnessModel::Eq49Printed => "eq. 49 as printed, with the absolute mid pressure",
+                AirStiffnessModel::ImpactPoint => "derived consistently at the impact point; agrees with the full plant's locked-valve stiffness",
+                AirStiffnessModel::Given => "a value given in the scenario",
+            }
+        ),
+        format!(
+            "Body regions are {} ({} limits of ISO/TS 15066 Table A.2); the region's spring constant of Table A.3 replaces the paper's K_h in each check.",
+            if constrained(scenario) { "constrained (clamped against a wall or table)" } else { "free (two-body model with the Table A.3 effective mass)" },
+            if constrained(scenario) { "quasi-static" } else { "transient (twice quasi-static; none for the head and face)" }
+        ),
+        match scenario.sweep.contact_area_m2 {
+            Some(a) => format!("Contact pressure = force / {a} m^2 (given contact area)."),
+            None => format!(
+                "Contact pressure from a Hertz-type area A = pi R delta with the cover radius R = {} m and the total compression delta = F/K_hc: a small, conservative area; a measured contact area should replace it.",
+                scenario.sweep.cover_radius_m
+            ),
+        },
+        "The ISO/TS 15066 limits were gathered from public secondary sources that quote the standard; cross-check them against the standard before relying on this report.".to_string(),
+        "The largest permissible speed is found by bisection to 0.1 % and is the largest speed known to pass; the Annex A closed form beside it uses the same masses and the cover and region springs in series.".to_string(),
+    ];
+    if p.stop.is_some() {
+        out.push("A protective stop is configured: the force left after the stop is checked as a clamping (quasi-static) contact.".into());
+    }
+    if p.contact.damping != hpea_impact::ContactDamping::None {
+        out.push("Contact damping is on (the paper's model has none).".into());
+    }
+    out
+}

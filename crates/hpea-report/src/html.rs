@@ -1,0 +1,269 @@
+//! The HTML document: self-contained (inline CSS, inline SVG, a few lines of inline
+//! JavaScript that only inspect the page), nothing loaded from the network, a print style
+//! sheet for A4.
+
+use std::fmt::Write as _;
+
+use crate::model::*;
+
+/// Escapes text for HTML.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn num(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "&ndash;".to_string(), |x| format!("{x:.digits$}"))
+}
+
+fn verdict(v: &str) -> String {
+    let class = match v {
+        "PASS" => "pass",
+        "INCONCLUSIVE" => "inconclusive",
+        _ => "fail",
+    };
+    format!("<span class=\"verdict {class}\">{}</span>", esc(v))
+}
+
+const STYLE: &str = r#"
+body { font-family: "DejaVu Sans", Arial, Helvetica, sans-serif; margin: 2em auto; max-width: 1100px; color: #111; line-height: 1.35; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; } h2 { border-bottom: 2px solid #333; padding-bottom: 0.15em; margin-top: 1.6em; }
+table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.88em; }
+th, td { border: 1px solid #999; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eee; } td.n { text-align: right; font-variant-numeric: tabular-nums; }
+.verdict { font-weight: bold; padding: 0.05em 0.4em; border-radius: 3px; }
+.verdict.pass { color: #fff; background: #1b7a2e; } .verdict.fail { color: #fff; background: #c0161b; }
+.verdict.inconclusive { color: #000; background: #f2c230; }
+.overall { font-size: 1.3em; margin: 0.6em 0; }
+figure { margin: 1em 0; page-break-inside: avoid; } figure svg { width: 100%; height: auto; border: 1px solid #ccc; }
+figcaption { font-size: 0.85em; color: #333; }
+.meta td:first-child { font-weight: bold; } .small { font-size: 0.8em; color: #444; }
+@media print {
+  @page { size: A4; margin: 14mm; }
+  body { margin: 0; max-width: none; font-size: 10pt; }
+  section { page-break-before: always; } section#summary { page-break-before: avoid; }
+  tr, figure { page-break-inside: avoid; } a { color: #000; text-decoration: none; }
+}
+"#;
+
+/// On load, record how many inline figures actually rendered (non-empty boxes), so a
+/// headless browser can check the page: `data-figures-total` and `data-figures-rendered` on
+/// `<body>`. Nothing is fetched.
+const SCRIPT: &str = r#"
+window.addEventListener('load', function () {
+  var figs = document.querySelectorAll('figure svg');
+  var ok = 0;
+  figs.forEach(function (s) { var b = s.getBoundingClientRect(); if (b.width > 10 && b.height > 10 && s.childElementCount > 0) { ok += 1; } });
+  document.body.setAttribute('data-figures-total', String(figs.length));
+  document.body.setAttribute('data-figures-rendered', String(ok));
+});
+"#;
+
+/// Renders the report. `svgs` holds the SVG text of each figure in `report.figures` order.
+pub fn render(report: &Report, svgs: &[String]) -> String {
+    let h = &report.header;
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width\">\
+         <title>Impact assessment: {}</title><style>{STYLE}</style></head>\n<body data-overall-verdict=\"{}\">\n",
+        esc(&h.scenario_name),
+        esc(&report.overall_verdict)
+    );
+    let _ = write!(
+        o,
+        "<header><h1>ISO/TS 15066 impact assessment: {}</h1><p>{}</p><table class=\"meta\">",
+        esc(&h.scenario_name),
+        esc(&h.description)
+    );
+    let meta: Vec<(&str, String)> = vec![
+        ("Scenario file", h.scenario_file.clone()),
+        (
+            "Tool",
+            format!("hpea {} (commit {})", h.tool_version, h.git_commit),
+        ),
+        ("Parameter hash (SHA-256)", h.parameter_hash_sha256.clone()),
+        ("Generated (UTC)", h.generated_utc.clone()),
+        ("Project", h.project.clone().unwrap_or_default()),
+        ("Reviewer", h.reviewer.clone().unwrap_or_default()),
+        ("Notes", h.notes.clone().unwrap_or_default()),
+    ];
+    for (k, v) in meta {
+        let _ = write!(o, "<tr><td>{k}</td><td>{}</td></tr>", esc(&v));
+    }
+    o.push_str("<tr><td>Sign-off</td><td>Name, date, signature: ______________________________</td></tr></table></header>\n");
+
+    // 1. Summary.
+    let _ = write!(
+        o,
+        "<section id=\"summary\"><h2>1. Verdict summary</h2><p class=\"overall\">Overall verdict: {}</p>",
+        verdict(&report.overall_verdict)
+    );
+    if report.overall_verdict != "PASS" {
+        o.push_str("<p><strong>Not every case passes: see the rows marked FAIL, NOT-PERMISSIBLE or INCONCLUSIVE below.</strong></p>");
+    }
+    o.push_str("<table id=\"verdict-table\"><thead><tr><th>actuator</th><th>body region</th><th>contact</th><th>speed [m/s]</th><th>d<sub>i</sub> [m]</th><th>peak force [N]</th><th>limit [N]</th><th>margin [N]</th><th>peak pressure [N/cm&sup2;]</th><th>limit [N/cm&sup2;]</th><th>verdict</th><th>largest permissible speed [m/s]</th><th>Annex A closed form [m/s]</th><th>note</th></tr></thead><tbody>");
+    for r in &report.summary {
+        let _ = write!(
+            o,
+            "<tr data-actuator=\"{}\" data-body-region=\"{}\" data-verdict=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"v\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"small\">{}</td></tr>",
+            esc(&r.actuator),
+            esc(&r.body_region),
+            esc(&r.verdict),
+            esc(&r.actuator),
+            esc(&r.body_region),
+            esc(&r.contact_type),
+            r.speed_m_per_s,
+            r.contact_distance_m,
+            num(r.peak_force_n, 2),
+            num(r.force_limit_n, 0),
+            num(r.force_margin_n, 2),
+            num(r.peak_pressure_pa.map(|p| p / 1e4), 1),
+            num(r.pressure_limit_pa.map(|p| p / 1e4), 0),
+            verdict(&r.verdict),
+            num(r.max_speed_m_per_s, 3),
+            num(r.closed_form_max_speed_m_per_s, 3),
+            esc(&[r.note.as_str(), r.max_speed_note.as_str()].iter().filter(|s| !s.is_empty()).copied().collect::<Vec<_>>().join("; "))
+        );
+    }
+    o.push_str("</tbody></table><p class=\"small\">Limits: ISO/TS 15066:2016 Annex A (force: Table A.2; quasi-static for constrained regions, twice that for transient contact, none for transient contact with the head or face). The largest permissible speed is the bisected speed at which the simulated peak reaches the limit; the closed form is Annex A's F/&radic;(&mu;k) for the same masses: the difference is the controller's and the actuator's share.</p></section>\n");
+
+    // 2. Impacts.
+    o.push_str("<section id=\"impacts\"><h2>2. Impacts at the scenario's speed</h2><table id=\"impact-table\"><thead><tr><th>actuator</th><th>speed [m/s]</th><th>d<sub>i</sub> [m]</th><th>window [s]</th><th>peak [N]</th><th>at [ms]</th><th>first-contact peak [N]</th><th>skull deflection [mm]</th><th>contact lost</th><th>final force [N]</th><th>K<sub>air</sub> [N/m]</th><th>verdict</th><th>note</th></tr></thead><tbody>");
+    for r in &report.impacts {
+        let _ = write!(
+            o,
+            "<tr><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.2}</td><td class=\"n\">{:.1}</td><td class=\"n\">{:.2}</td><td class=\"n\">{:.3}</td><td>{}</td><td class=\"n\">{:.2}</td><td class=\"n\">{}</td><td>{}</td><td class=\"small\">{}</td></tr>",
+            esc(&r.actuator),
+            r.speed_m_per_s,
+            r.contact_distance_m,
+            r.window_s,
+            r.peak_force_n,
+            r.time_of_peak_s * 1e3,
+            r.first_contact_peak_force_n,
+            r.max_skull_deflection_m * 1e3,
+            if r.contact_lost { "yes" } else { "no" },
+            r.final_force_n,
+            num(r.air_stiffness_n_per_m, 1),
+            verdict(&r.verdict),
+            esc(&r.note)
+        );
+    }
+    o.push_str("</tbody></table>");
+    figure(&mut o, report, svgs, "fig-impact");
+    o.push_str("</section>\n");
+
+    // 3. Sweep.
+    let s = &report.sweep;
+    let _ = write!(
+        o,
+        "<section id=\"sweep\"><h2>3. Design-space sweep</h2><p>{} points: speeds {} m/s, contact distances {} m, payloads {} kg. Every point is in <code>results.csv</code>.</p>",
+        s.points,
+        list(&s.speeds_m_per_s),
+        list(&s.contact_distances_m),
+        list(&s.payloads_kg)
+    );
+    o.push_str("<table id=\"sweep-table\"><thead><tr><th>actuator</th><th>body region</th><th>points</th><th>PASS</th><th>FAIL</th><th>NOT-PERMISSIBLE</th><th>INCONCLUSIVE</th><th>ERROR</th><th>max peak [N]</th><th>min margin [N]</th></tr></thead><tbody>");
+    for g in &s.groups {
+        let _ = write!(
+            o,
+            "<tr><td>{}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>",
+            esc(&g.actuator),
+            esc(&g.body_region),
+            g.points,
+            g.pass,
+            g.fail,
+            g.not_permissible,
+            g.inconclusive,
+            g.error,
+            num(g.max_peak_force_n, 2),
+            num(g.min_margin_n, 2)
+        );
+    }
+    o.push_str("</tbody></table>");
+    figure(&mut o, report, svgs, "fig-heatmap");
+    figure(&mut o, report, svgs, "fig-speed");
+    o.push_str("</section>\n");
+
+    if !report.tracking.is_empty() {
+        o.push_str("<section id=\"tracking\"><h2>4. Closed-loop tracking</h2><table><thead><tr><th>trajectory</th><th>actuator</th><th>RMSE [deg]</th><th>MaxAE [deg]</th><th>steady-state error [deg]</th></tr></thead><tbody>");
+        for t in &report.tracking {
+            let _ = write!(
+                o,
+                "<tr><td>{}</td><td>{}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td><td class=\"n\">{}</td></tr>",
+                esc(&t.trajectory),
+                esc(&t.actuator),
+                t.rmse_deg,
+                t.max_abs_error_deg,
+                num(t.steady_state_error_deg, 4)
+            );
+        }
+        o.push_str("</tbody></table>");
+        for f in report
+            .figures
+            .iter()
+            .filter(|f| f.id.starts_with("fig-track"))
+        {
+            let id = f.id.clone();
+            figure(&mut o, report, svgs, &id);
+        }
+        o.push_str("</section>\n");
+    }
+
+    o.push_str("<section id=\"assumptions\"><h2>Assumptions and limitations</h2><ul>");
+    for a in &report.assumptions {
+        let _ = write!(o, "<li>{}</li>", esc(a));
+    }
+    o.push_str("</ul></section>\n");
+
+    let v = &report.validation;
+    let _ = write!(
+        o,
+        "<section id=\"validation\"><h2>Validation (<code>hpea validate</code>)</h2><p>{} gated cases within tolerance, {} outside, {} reported beside the paper only.</p><table id=\"validation-table\"><thead><tr><th>case</th><th>status</th><th>value</th><th>reference</th><th>tolerance</th><th>unit</th><th>detail</th></tr></thead><tbody>",
+        v.passed, v.failed, v.reported
+    );
+    for c in &v.cases {
+        let status = if c.status == "INFO" {
+            "<span class=\"small\">reported</span>".to_string()
+        } else {
+            verdict(&c.status)
+        };
+        let _ = write!(
+            o,
+            "<tr><td>{}</td><td>{status}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td><td>{}</td><td class=\"small\">{}</td></tr>",
+            esc(&c.id),
+            num(c.value, 6),
+            num(c.reference, 6),
+            esc(&c.tolerance),
+            esc(&c.unit),
+            esc(&c.detail)
+        );
+    }
+    o.push_str("</tbody></table></section>\n");
+    let _ = write!(o, "<script>{SCRIPT}</script>\n</body></html>\n");
+    o
+}
+
+fn list(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn figure(o: &mut String, report: &Report, svgs: &[String], id: &str) {
+    if let Some((i, f)) = report.figures.iter().enumerate().find(|(_, f)| f.id == id) {
+        let svg = svgs.get(i).map_or("", |s| s.as_str());
+        let _ = write!(
+            o,
+            "<figure id=\"{}\">{}<figcaption><strong>{}.</strong> {} (<code>{}</code>)</figcaption></figure>",
+            esc(&f.id),
+            svg,
+            esc(&f.title),
+            esc(&f.caption),
+            esc(&f.file)
+        );
+    }
+}

@@ -1,0 +1,259 @@
+//! The safety sign-off report: `index.html` (self-contained: inline SVG plots with axis
+//! units, inline CSS with an A4 print style, nothing loaded from the network), its
+//! machine-readable twin `report.json` (every number in the HTML, with the same verdicts;
+//! JSON Schema in `report.schema.json`, from [`schema`]) and the CSV tables.
+//!
+//! Contents: the header (scenario, tool version and commit, SHA-256 of the resolved
+//! parameters, date, sign-off fields), the verdict summary first (per actuator and body
+//! region: peak force and pressure against the limit that applies, margin, verdict, largest
+//! permissible speed beside the Annex A closed form), the evidence (Fig. 7-style curves,
+//! sweep heat maps with the limit contour, the fastest passing speed along the arm), the
+//! assumptions and limitations of the options used, and the validation results.
+
+pub mod compute;
+pub mod html;
+pub mod model;
+pub mod plots;
+
+use std::path::{Path, PathBuf};
+
+use hpea_scenario::Scenario;
+
+pub use model::{Report, SCHEMA_VERSION};
+
+/// Why a report could not be made.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Bad scenario or parameters.
+    #[error("{0}")]
+    Input(String),
+    /// A file could not be written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A bug.
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+fn io(path: &Path, e: impl std::fmt::Display) -> ReportError {
+    ReportError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The JSON Schema of `report.json`.
+pub fn schema() -> serde_json::Value {
+    serde_json::to_value(schemars::schema_for!(Report)).unwrap_or(serde_json::Value::Null)
+}
+
+/// What [`write_report`] wrote.
+#[derive(Debug, Clone)]
+pub struct Written {
+    /// The report.
+    pub report: Report,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+fn read_svg(path: &Path) -> Result<String, ReportError> {
+    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
+    // Inline SVG: drop an XML declaration if the writer put one.
+    Ok(match text.find("<svg") {
+        Some(i) => text[i..].to_string(),
+        None => text,
+    })
+}
+
+fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), ReportError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| io(path, e))?;
+    for r in rows {
+        w.serialize(r).map_err(|e| io(path, e))?;
+    }
+    w.flush().map_err(|e| io(path, e))
+}
+
+/// Builds the report for `scenario` and writes it to `out_dir`. `progress` receives a line
+/// per step.
+pub fn write_report(
+    scenario: &Scenario,
+    out_dir: &Path,
+    progress: &dyn Fn(&str),
+) -> Result<Written, ReportError> {
+    scenario
+        .validated_params()
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
+    let mut files = Vec::new();
+    let mut figures = Vec::new();
+    let mut svgs = Vec::new();
+
+    progress("impacts at the scenario's speed");
+    let impacts = compute::impacts(scenario)?;
+    let fig_impact = out_dir.join("impact.svg");
+    plots::impact_plot(scenario, &impacts, &fig_impact)?;
+    figures.push(model::Figure {
+        id: "fig-impact".into(),
+        title: "Impact force and arm position against time".into(),
+        file: "impact.svg".into(),
+        caption: format!(
+            "Constrained impact at {} m/s and d_i = {} m for each actuator (Fig. 7 of the paper): contact force F_i [N] above, arm position x_r and desired position x_d [mm] below, against time since contact onset [ms].",
+            scenario.params.simulation.speed_m_per_s, scenario.params.simulation.contact_distance_m
+        ),
+    });
+    svgs.push(read_svg(&fig_impact)?);
+
+    progress("verdict summary and largest permissible speeds");
+    let summary = compute::summary(scenario, progress)?;
+
+    progress("design-space sweep");
+    let (spec, sweep) = compute::sweep(scenario, out_dir)?;
+    files.push(out_dir.join("results.csv"));
+    let sweep_figs = plots::sweep_plots(&spec, out_dir)?;
+    for (id, file, title, caption) in sweep_figs {
+        svgs.push(read_svg(&out_dir.join(&file))?);
+        figures.push(model::Figure {
+            id,
+            title,
+            file,
+            caption,
+        });
+    }
+
+    progress("validation cases");
+    let validation = compute::validation()?;
+
+    let rank = |v: &str| match v {
+        "PASS" => 0,
+        "INCONCLUSIVE" => 1,
+        "FAIL" => 2,
+        _ => 3,
+    };
+    let worst = summary
+        .iter()
+        .map(|r| r.verdict.as_str())
+        .chain(impacts.iter().map(|(_, r)| r.verdict.as_str()))
+        .max_by_key(|v| rank(v))
+        .unwrap_or("INCONCLUSIVE");
+    let overall_verdict = if validation.failed > 0 && worst == "PASS" {
+        "INCONCLUSIVE".to_string()
+    } else {
+        worst.to_string()
+    };
+    let meta = &scenario.meta;
+    let report = Report {
+        schema_version: SCHEMA_VERSION.into(),
+        header: model::Header {
+            scenario_name: meta.name.clone(),
+            scenario_file: scenario.origin.clone(),
+            description: meta.description.clone(),
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            git_commit: env!("HPEA_GIT_COMMIT").into(),
+            parameter_hash_sha256: compute::parameter_hash(scenario)?,
+            generated_utc: compute::utc_now(),
+            project: meta.project.clone(),
+            reviewer: meta.reviewer.clone(),
+            notes: meta.notes.clone(),
+        },
+        overall_verdict,
+        summary,
+        impacts: impacts.into_iter().map(|(_, r)| r).collect(),
+        sweep,
+        tracking: Vec::new(),
+        assumptions: compute::assumptions(scenario),
+        validation,
+        figures,
+    };
+
+    progress("writing");
+    let index = out_dir.join("index.html");
+    std::fs::write(&index, html::render(&report, &svgs)).map_err(|e| io(&index, e))?;
+    let json = out_dir.join("report.json");
+    let text =
+        serde_json::to_string_pretty(&report).map_err(|e| ReportError::Internal(e.to_string()))?;
+    std::fs::write(&json, text + "\n").map_err(|e| io(&json, e))?;
+    let schema_path = out_dir.join("report.schema.json");
+    let schema_text = serde_json::to_string_pretty(&schema())
+        .map_err(|e| ReportError::Internal(e.to_string()))?;
+    std::fs::write(&schema_path, schema_text + "\n").map_err(|e| io(&schema_path, e))?;
+    let summary_csv = out_dir.join("summary.csv");
+    write_csv(&summary_csv, &report.summary)?;
+    let impacts_csv = out_dir.join("impacts.csv");
+    write_csv(&impacts_csv, &report.impacts)?;
+    let validation_csv = out_dir.join("validation.csv");
+    write_csv(&validation_csv, &report.validation.cases)?;
+    files.extend([
+        index,
+        json,
+        schema_path,
+        summary_csv,
+        impacts_csv,
+        validation_csv,
+    ]);
+    files.extend(report.figures.iter().map(|f| out_dir.join(&f.file)));
+    Ok(Written { report, files })
+}
+
+/// Looks for a Chromium on the PATH.
+pub fn find_chromium() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    for dir in std::env::split_paths(&path) {
+        for name in ["chromium", "chromium-browser", "google-chrome", "chrome"] {
+            let p = dir.join(name);
+            if p.is_file() {
+                return Some(p);
+            }
+        }
+    }
+    None
+}
+
+/// Prints `index.html` to `report.pdf` with headless Chromium. `Ok(None)` when no Chromium
+/// is installed.
+pub fn write_pdf(out_dir: &Path) -> Result<Option<PathBuf>, ReportError> {
+    let Some(chromium) = find_chromium() else {
+        return Ok(None);
+    };
+    let index = out_dir
+        .join("index.html")
+        .canonicalize()
+        .map_err(|e| io(&out_dir.join("index.html"), e))?;
+    let pdf = out_dir.join("report.pdf");
+    let profile = std::env::temp_dir().join(format!("hpea-chromium-{}", std::process::id()));
+    let status = std::process::Command::new(&chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--no-pdf-header-footer",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--print-to-pdf={}", pdf.display()))
+        .arg(format!("file://{}", index.display()))
+        .output()
+        .map_err(|e| io(&chromium, e))?;
+    let _ = std::fs::remove_dir_all(&profile);
+    if !status.status.success() || !pdf.is_file() {
+        return Err(ReportError::Io {
+            path: pdf.display().to_string(),
+            message: format!(
+                "Chromium did not print the PDF: {}",
+                String::from_utf8_lossy(&status.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            ),
+        });
+    }
+    Ok(Some(pdf))
+}

@@ -1,0 +1,241 @@
+//! The report's content: everything the HTML shows, serialised as `report.json`. Units are
+//! in the field names (SI); verdicts are `PASS`, `FAIL`, `NOT-PERMISSIBLE`, `INCONCLUSIVE`
+//! or `ERROR`. The JSON Schema of this structure is [`crate::schema`].
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Version of the report format.
+pub const SCHEMA_VERSION: &str = "1";
+
+/// The whole report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Report {
+    /// Report format version.
+    pub schema_version: String,
+    /// Who, what, when.
+    pub header: Header,
+    /// PASS only if every row of the summary passed.
+    pub overall_verdict: String,
+    /// The verdict summary, per actuator and body region.
+    pub summary: Vec<SummaryRow>,
+    /// The impacts at the scenario's speed and contact distance (Fig. 7).
+    pub impacts: Vec<ImpactRow>,
+    /// The design-space sweep behind the heat maps.
+    pub sweep: SweepPart,
+    /// Closed-loop tracking runs the scenario asked for.
+    pub tracking: Vec<TrackingRow>,
+    /// Assumptions and limitations of the options actually used.
+    pub assumptions: Vec<String>,
+    /// `hpea validate`.
+    pub validation: ValidationPart,
+    /// The figures, in order.
+    pub figures: Vec<Figure>,
+}
+
+/// The header of the sign-off.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Header {
+    /// Scenario name.
+    pub scenario_name: String,
+    /// Scenario file (or `<built-in paper-fig7>`).
+    pub scenario_file: String,
+    /// Scenario description.
+    pub description: String,
+    /// hpea version.
+    pub tool_version: String,
+    /// Git commit hpea was built from.
+    pub git_commit: String,
+    /// SHA-256 of the fully resolved parameter set (canonical JSON).
+    pub parameter_hash_sha256: String,
+    /// When the report was made (UTC, ISO 8601).
+    pub generated_utc: String,
+    /// Project (scenario `[scenario] project`).
+    pub project: Option<String>,
+    /// Reviewer (scenario `[scenario] reviewer`).
+    pub reviewer: Option<String>,
+    /// Notes (scenario `[scenario] notes`).
+    pub notes: Option<String>,
+}
+
+/// One row of the verdict summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SummaryRow {
+    /// Actuator.
+    pub actuator: String,
+    /// Body region.
+    pub body_region: String,
+    /// quasi-static (constrained) or transient (free).
+    pub contact_type: String,
+    /// Approach speed.
+    pub speed_m_per_s: f64,
+    /// Contact distance.
+    pub contact_distance_m: f64,
+    /// Peak force.
+    pub peak_force_n: Option<f64>,
+    /// Force limit (None: not permissible).
+    pub force_limit_n: Option<f64>,
+    /// Force margin.
+    pub force_margin_n: Option<f64>,
+    /// Peak pressure.
+    pub peak_pressure_pa: Option<f64>,
+    /// Pressure limit.
+    pub pressure_limit_pa: Option<f64>,
+    /// Pressure margin.
+    pub pressure_margin_pa: Option<f64>,
+    /// Verdict.
+    pub verdict: String,
+    /// Why not PASS.
+    pub note: String,
+    /// Largest permissible speed (bisection, 0.1 %).
+    pub max_speed_m_per_s: Option<f64>,
+    /// Annex A closed form for the same masses.
+    pub closed_form_max_speed_m_per_s: Option<f64>,
+    /// Why there is no largest permissible speed.
+    pub max_speed_note: String,
+}
+
+/// One impact at the scenario's own speed and distance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ImpactRow {
+    /// Actuator.
+    pub actuator: String,
+    /// Approach speed.
+    pub speed_m_per_s: f64,
+    /// Contact distance.
+    pub contact_distance_m: f64,
+    /// Observation window.
+    pub window_s: f64,
+    /// Peak force.
+    pub peak_force_n: f64,
+    /// Its time.
+    pub time_of_peak_s: f64,
+    /// Peak before the first loss of contact.
+    pub first_contact_peak_force_n: f64,
+    /// Largest skull deflection.
+    pub max_skull_deflection_m: f64,
+    /// Whether contact was lost.
+    pub contact_lost: bool,
+    /// Force at the end of the window.
+    pub final_force_n: f64,
+    /// K_air used (pneumatic and hybrid).
+    pub air_stiffness_n_per_m: Option<f64>,
+    /// The ISO check's verdict for the scenario's region and contact type.
+    pub verdict: String,
+    /// Why not PASS.
+    pub note: String,
+}
+
+/// The sweep behind the heat maps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SweepPart {
+    /// Points simulated.
+    pub points: u64,
+    /// Speeds on the grid.
+    pub speeds_m_per_s: Vec<f64>,
+    /// Contact distances on the grid.
+    pub contact_distances_m: Vec<f64>,
+    /// Payloads on the grid.
+    pub payloads_kg: Vec<f64>,
+    /// Per actuator and region.
+    pub groups: Vec<SweepGroup>,
+    /// The CSV file with every point.
+    pub results_csv: String,
+}
+
+/// Sweep results of one actuator and region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SweepGroup {
+    /// Actuator.
+    pub actuator: String,
+    /// Body region.
+    pub body_region: String,
+    /// Points.
+    pub points: u64,
+    /// PASS points.
+    pub pass: u64,
+    /// FAIL points.
+    pub fail: u64,
+    /// NOT-PERMISSIBLE points.
+    pub not_permissible: u64,
+    /// INCONCLUSIVE points.
+    pub inconclusive: u64,
+    /// ERROR points.
+    pub error: u64,
+    /// Largest peak force.
+    pub max_peak_force_n: Option<f64>,
+    /// Smallest margin.
+    pub min_margin_n: Option<f64>,
+}
+
+/// One tracking run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingRow {
+    /// Trajectory.
+    pub trajectory: String,
+    /// pneumatic or hybrid.
+    pub actuator: String,
+    /// RMS error.
+    pub rmse_deg: f64,
+    /// Largest error.
+    pub max_abs_error_deg: f64,
+    /// Steady-state error.
+    pub steady_state_error_deg: Option<f64>,
+}
+
+/// The validation run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationPart {
+    /// Gated cases within tolerance.
+    pub passed: u64,
+    /// Gated cases outside tolerance.
+    pub failed: u64,
+    /// Cases reported beside the paper only.
+    pub reported: u64,
+    /// Every case.
+    pub cases: Vec<ValidationRow>,
+}
+
+/// One validation case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationRow {
+    /// Case id.
+    pub id: String,
+    /// PASS, FAIL or INFO.
+    pub status: String,
+    /// Computed value.
+    pub value: Option<f64>,
+    /// Reference.
+    pub reference: Option<f64>,
+    /// Tolerance, in words.
+    pub tolerance: String,
+    /// Unit.
+    pub unit: String,
+    /// Details.
+    pub detail: String,
+    /// Source of the reference.
+    pub source: String,
+}
+
+/// A figure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Figure {
+    /// Element id in the HTML.
+    pub id: String,
+    /// Title.
+    pub title: String,
+    /// The SVG file beside index.html (also inlined in the HTML).
+    pub file: String,
+    /// Caption.
+    pub caption: String,
+}

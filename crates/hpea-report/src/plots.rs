@@ -1,0 +1,180 @@
+//! The report's figures, also written by `hpea sweep`: the Fig. 7-style impact plot, heat
+//! maps of the peak force over speed x contact distance with the limit contour, and the
+//! fastest passing grid speed along the arm.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use hpea_impact::ImpactResult;
+use hpea_plot::ImpactSeries;
+use hpea_scenario::Scenario;
+use hpea_sweep::{PointResult, SweepSpec};
+
+use crate::model::ImpactRow;
+use crate::ReportError;
+
+fn plot_err(p: &Path, e: hpea_plot::PlotError) -> ReportError {
+    ReportError::Io {
+        path: p.display().to_string(),
+        message: format!("cannot plot: {e}"),
+    }
+}
+
+/// The Fig. 7-style plot of the impacts' traces.
+pub fn impact_plot(
+    scenario: &Scenario,
+    impacts: &[(ImpactResult, ImpactRow)],
+    path: &Path,
+) -> Result<(), ReportError> {
+    let series: Vec<ImpactSeries> = impacts
+        .iter()
+        .filter_map(|(r, _)| {
+            let tr = r.trace.as_ref()?;
+            Some(ImpactSeries {
+                label: r.actuator.name().to_string(),
+                time_s: tr.time_s.clone(),
+                impact_force_n: tr.impact_force_n.clone(),
+                arm_position_m: tr.arm_position_m.clone(),
+                desired_position_m: tr.desired_position_m.clone(),
+                piston_position_m: (!tr.piston_position_m.is_empty())
+                    .then(|| tr.piston_position_m.clone()),
+            })
+        })
+        .collect();
+    let s = &scenario.params.simulation;
+    let title = format!(
+        "Constrained impact at {} m/s, d_i = {} m ({})",
+        s.speed_m_per_s, s.contact_distance_m, scenario.meta.name
+    );
+    hpea_plot::plot_impact(&series, &title, path).map_err(|e| plot_err(path, e))
+}
+
+/// Heat maps of the peak force over speed x contact distance per actuator (the worst over
+/// payloads and regions) with the smallest applicable limit as contour, and the fastest
+/// grid speed along the arm below which every point passes. Reads `out/results.csv`;
+/// returns (figure id, file, title, caption) of each plot written.
+pub fn sweep_plots(
+    spec: &SweepSpec,
+    out: &Path,
+) -> Result<Vec<(String, String, String, String)>, ReportError> {
+    let path = out.join("results.csv");
+    let mut reader = csv::Reader::from_path(&path).map_err(|e| ReportError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    // (actuator, distance bits, speed bits) -> (max peak, min limit, all pass)
+    let mut grid: BTreeMap<(String, u64, u64), (f64, f64, bool)> = BTreeMap::new();
+    for row in reader.deserialize::<PointResult>() {
+        let r = row.map_err(|e| ReportError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let e = grid
+            .entry((
+                r.actuator.clone(),
+                r.contact_distance_m.to_bits(),
+                r.speed_m_per_s.to_bits(),
+            ))
+            .or_insert((f64::NAN, f64::INFINITY, true));
+        if let Some(f) = r.peak_force_n {
+            e.0 = if e.0.is_nan() { f } else { e.0.max(f) };
+        }
+        e.1 = e.1.min(r.limit_n.unwrap_or(0.0));
+        e.2 &= r.verdict == "PASS";
+    }
+    let mut speeds: Vec<f64> = spec.speeds_m_per_s.clone();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let mut dists: Vec<f64> = spec
+        .contact_points
+        .iter()
+        .map(|c| c.contact_distance_m)
+        .collect();
+    dists.sort_by(f64::total_cmp);
+    dists.dedup();
+    let passes = |a: &str, d: f64, v: f64| {
+        grid.get(&(a.to_string(), d.to_bits(), v.to_bits()))
+            .is_some_and(|c| c.2)
+    };
+    let mut maps = Vec::new();
+    let mut lines = Vec::new();
+    for a in &spec.actuators {
+        let name = a.name();
+        let mut z = Vec::new();
+        let mut limit = f64::INFINITY;
+        let mut best = Vec::new();
+        for &d in &dists {
+            let mut row = Vec::new();
+            for &v in &speeds {
+                let cell = grid.get(&(name.to_string(), d.to_bits(), v.to_bits()));
+                row.push(cell.map_or(f64::NAN, |c| c.0));
+                if let Some(c) = cell {
+                    limit = limit.min(c.1);
+                }
+            }
+            // The fastest grid speed at which this and every slower speed passes.
+            let fastest = speeds
+                .iter()
+                .take_while(|&&v| passes(name, d, v))
+                .last()
+                .copied()
+                .unwrap_or(0.0);
+            z.push(row);
+            best.push(fastest);
+        }
+        let contour = (limit.is_finite() && limit > 0.0)
+            .then(|| (limit, format!("ISO/TS 15066 limit {limit} N")));
+        maps.push(hpea_plot::Heatmap {
+            title: name.to_string(),
+            x_label: "speed [m/s]".into(),
+            y_label: "contact distance [m]".into(),
+            z_label: "peak force [N]".into(),
+            x: speeds.clone(),
+            y: dists.clone(),
+            z,
+            contour,
+        });
+        lines.push(hpea_plot::Line {
+            label: name.to_string(),
+            x: dists.clone(),
+            y: best,
+            color: Some(hpea_plot::series_color(name, lines.len())),
+            dashed: false,
+        });
+    }
+    let mut written = Vec::new();
+    let p = out.join("peak_force.svg");
+    hpea_plot::plot_heatmaps(
+        &maps,
+        "Peak impact force over speed and contact distance",
+        &p,
+    )
+    .map_err(|e| plot_err(&p, e))?;
+    written.push((
+        "fig-heatmap".to_string(),
+        "peak_force.svg".to_string(),
+        "Peak force over speed and contact distance".to_string(),
+        "Largest simulated peak force [N] over the payloads and body regions of the sweep, per actuator, against approach speed [m/s] and contact distance [m]; the black line is the smallest ISO/TS 15066 force limit that applies (drawn on cell edges).".to_string(),
+    ));
+    if dists.len() > 1 {
+        let p = out.join("max_passing_speed.svg");
+        let panel = hpea_plot::Panel {
+            y_label: "fastest passing grid speed [m/s]".into(),
+            x_label: "contact distance [m]".into(),
+            lines,
+        };
+        hpea_plot::plot_lines(
+            &[panel],
+            "Fastest speed on the grid that passes at every slower speed",
+            &p,
+        )
+        .map_err(|e| plot_err(&p, e))?;
+        written.push((
+            "fig-speed".to_string(),
+            "max_passing_speed.svg".to_string(),
+            "Permissible speed along the arm".to_string(),
+            "For each contact distance [m], the fastest grid speed [m/s] up to which every point of the sweep passes, per actuator (0: none passes).".to_string(),
+        ));
+    }
+    Ok(written)
+}
