@@ -190,11 +190,11 @@ pub fn sweep_spec(scenario: &Scenario) -> SweepSpec {
     let speeds = sw
         .speeds_m_per_s
         .clone()
-        .unwrap_or_else(|| (1..=10).map(|i| 0.1 * i as f64).collect());
+        .unwrap_or_else(|| (1..=10).map(|i| f64::from(i) / 10.0).collect());
     let distances = sw
         .contact_distances_m
         .clone()
-        .unwrap_or_else(|| (0..7).map(|i| 0.3 + 0.1 * i as f64).collect());
+        .unwrap_or_else(|| (3..=9).map(|i| f64::from(i) / 10.0).collect());
     let mut contact_points = Vec::new();
     for region in regions(scenario) {
         for &d in &distances {

@@ -1,0 +1,200 @@
+//! The report as a reader gets it: written files, the JSON against its schema, the HTML
+//! rendered in headless Chromium (verdict table against report.json, every figure drawn),
+//! nothing loaded from the network, and a failing scenario saying FAIL.
+//!
+//! The browser test needs Debian's `chromium`; `.ci/run` installs it and sets
+//! `HPEA_REQUIRE_BROWSER=1`, which turns a missing browser into a failure. Without that
+//! variable (a developer machine without Chromium) the browser part is skipped with a
+//! message; everything else still runs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use hpea_scenario::Scenario;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hpea-report-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn write(scenario: &Scenario, name: &str) -> (PathBuf, hpea_report::Report) {
+    let dir = out_dir(name);
+    let w = hpea_report::write_report(scenario, &dir, &|_| {}).expect("report");
+    (dir, w.report)
+}
+
+fn failing_scenario() -> Scenario {
+    // At 1 m/s the electric arm hits the clamped head far above 130 N.
+    Scenario::from_toml_str(
+        "[scenario]\nname = \"too-fast\"\nactuators = [\"electric\"]\n[simulation]\nspeed_m_per_s = 1.0\n[sweep]\nspeeds_m_per_s = [0.5, 1.0]\ncontact_distances_m = [0.7]\n",
+        "<test>",
+    )
+    .unwrap()
+}
+
+/// Runs headless Chromium on `index.html` and returns the DOM after load (scripts run).
+fn rendered_dom(index: &Path) -> Option<String> {
+    let chromium = hpea_report::find_chromium();
+    let Some(chromium) = chromium else {
+        assert!(
+            std::env::var_os("HPEA_REQUIRE_BROWSER").is_none(),
+            "HPEA_REQUIRE_BROWSER is set but no Chromium is on the PATH"
+        );
+        eprintln!("SKIPPED browser check: no Chromium on the PATH (install Debian's chromium)");
+        return None;
+    };
+    let profile = out_dir("chromium-profile");
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!(
+            "file://{}",
+            index.canonicalize().unwrap().display()
+        ))
+        .output()
+        .expect("run chromium");
+    let _ = std::fs::remove_dir_all(&profile);
+    assert!(
+        out.status.success(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(String::from_utf8(out.stdout).unwrap())
+}
+
+fn attr(dom: &str, name: &str) -> Option<String> {
+    let key = format!("{name}=\"");
+    let i = dom.find(&key)? + key.len();
+    Some(dom[i..].split('"').next()?.to_string())
+}
+
+#[test]
+fn report_files_are_written_and_the_json_matches_its_schema() {
+    let (dir, report) = write(&Scenario::paper(), "paper");
+    for f in [
+        "index.html",
+        "report.json",
+        "report.schema.json",
+        "summary.csv",
+        "impacts.csv",
+        "validation.csv",
+        "results.csv",
+        "impact.svg",
+        "peak_force.svg",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let schema = json(&dir.join("report.schema.json"));
+    let instance = json(&dir.join("report.json"));
+    let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
+    let errors: Vec<String> = validator
+        .iter_errors(&instance)
+        .map(|e| e.to_string())
+        .collect();
+    assert!(
+        errors.is_empty(),
+        "report.json does not match its schema: {errors:?}"
+    );
+    // The schema can fail: a report without its verdict does not validate.
+    let mut broken = instance.clone();
+    broken.as_object_mut().unwrap().remove("overall_verdict");
+    assert!(!validator.is_valid(&broken));
+    // The JSON is the report.
+    let back: hpea_report::Report = serde_json::from_value(instance).unwrap();
+    assert_eq!(back, report);
+    assert_eq!(report.header.parameter_hash_sha256.len(), 64);
+    assert!(
+        report.validation.failed == 0,
+        "validation failures in the report"
+    );
+    assert_eq!(report.summary.len(), 3);
+}
+
+#[test]
+fn html_loads_nothing_from_the_network() {
+    let (dir, _) = write(&Scenario::paper(), "offline");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for needle in [
+        "src=\"http",
+        "href=\"http",
+        "src='http",
+        "url(http",
+        "<link",
+        "<script src",
+        "<img src=\"http",
+        "@import",
+    ] {
+        assert!(!html.contains(needle), "index.html references `{needle}`");
+    }
+    assert!(html.contains("<svg"), "figures are inline SVG");
+    assert!(
+        html.contains("@media print") && html.contains("size: A4"),
+        "print style sheet"
+    );
+}
+
+#[test]
+fn rendered_report_agrees_with_report_json_and_draws_every_figure() {
+    let (dir, report) = write(&Scenario::paper(), "browser");
+    let Some(dom) = rendered_dom(&dir.join("index.html")) else {
+        return;
+    };
+    assert!(
+        dom.contains("id=\"verdict-table\""),
+        "verdict table present"
+    );
+    let total: usize = attr(&dom, "data-figures-total")
+        .expect("script ran")
+        .parse()
+        .unwrap();
+    let rendered: usize = attr(&dom, "data-figures-rendered")
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(total, report.figures.len(), "one inline SVG per figure");
+    assert_eq!(rendered, total, "every figure rendered with a size");
+    assert_eq!(
+        attr(&dom, "data-overall-verdict").unwrap(),
+        report.overall_verdict
+    );
+    for row in &report.summary {
+        let key = format!(
+            "data-actuator=\"{}\" data-body-region=\"{}\" data-verdict=\"{}\"",
+            row.actuator, row.body_region, row.verdict
+        );
+        assert!(dom.contains(&key), "rendered table lacks {key}");
+    }
+}
+
+#[test]
+fn a_failing_scenario_says_fail_in_red_and_in_words() {
+    let (dir, report) = write(&failing_scenario(), "fail");
+    assert_eq!(report.overall_verdict, "FAIL");
+    assert!(report.summary.iter().any(|r| r.verdict == "FAIL"));
+    let j = json(&dir.join("report.json"));
+    assert_eq!(j["overall_verdict"], "FAIL");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.contains("Overall verdict: <span class=\"verdict fail\">FAIL</span>"));
+    assert!(
+        html.contains(".verdict.fail { color: #fff; background: #c0161b; }"),
+        "FAIL is red"
+    );
+    if let Some(dom) = rendered_dom(&dir.join("index.html")) {
+        assert_eq!(attr(&dom, "data-overall-verdict").unwrap(), "FAIL");
+    }
+}
