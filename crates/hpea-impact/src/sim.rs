@@ -158,11 +158,11 @@ impl Forces {
     #[inline(always)]
     fn friction(&self, v: f64, f_drive: f64) -> f64 {
         if v.abs() > self.band {
-            self.f_k * v.signum() + self.k_v * v
+            self.f_k.copysign(v) + self.k_v * v
         } else if f_drive.abs() < self.f_s {
             f_drive
         } else {
-            self.f_s * f_drive.signum()
+            self.f_s.copysign(f_drive)
         }
     }
 
@@ -266,7 +266,7 @@ impl Forces {
             }
             s.ev = next;
             let pen = if FREE { s.x_r - s.x_h } else { s.x_r };
-            obs.observe(n as f64 * dt, dt, pen_prev, pen, next.f_i);
+            obs.observe(n, dt, pen_prev, pen, next.f_i);
         }
         *st = s;
     }
@@ -303,7 +303,9 @@ struct Observer {
 impl Observer {
     /// Records the step from `t` to `t + dt` that moved the arm from `x_prev` to `x`.
     #[inline(always)]
-    fn observe(&mut self, t: f64, dt: f64, x_prev: f64, x: f64, f_i: f64) {
+    fn observe(&mut self, n: u64, dt: f64, x_prev: f64, x: f64, f_i: f64) {
+        // The time is only needed when something is recorded.
+        let t = || n as f64 * dt;
         if x > 0.0 {
             if !self.in_contact {
                 self.in_contact = true;
@@ -312,11 +314,11 @@ impl Observer {
             }
             if f_i > self.peak {
                 self.peak = f_i;
-                self.t_peak = t + dt;
+                self.t_peak = t() + dt;
             }
             if self.lost_time.is_none() && f_i > self.first_peak {
                 self.first_peak = f_i;
-                self.t_first_peak = t + dt;
+                self.t_first_peak = t() + dt;
             }
             if self.after_stop && f_i > self.peak_after_stop {
                 self.peak_after_stop = f_i;
@@ -324,7 +326,7 @@ impl Observer {
         } else if self.in_contact {
             self.in_contact = false;
             if self.lost_time.is_none() {
-                self.lost_time = Some(t + dt * x_prev / (x_prev - x));
+                self.lost_time = Some(t() + dt * x_prev / (x_prev - x));
             }
         }
     }
