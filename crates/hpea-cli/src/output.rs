@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use hpea_impact::{Actuator, ImpactParams, InitialState};
-use hpea_plot::ImpactSeries;
 use hpea_scenario::Scenario;
 use hpea_validation::Outcome;
 use serde::Serialize;
@@ -407,28 +406,8 @@ pub fn write_trace_csv(runs: &[Evaluated], path: &Path) -> Result<(), Failure> {
 
 /// A Fig. 7-style plot of every run's trace.
 pub fn plot(scenario: &Scenario, runs: &[Evaluated], path: &Path) -> Result<(), Failure> {
-    let series: Vec<ImpactSeries> = runs
-        .iter()
-        .filter_map(|run| {
-            let tr = run.result.trace.as_ref()?;
-            Some(ImpactSeries {
-                label: run.result.actuator.name().to_string(),
-                time_s: tr.time_s.clone(),
-                impact_force_n: tr.impact_force_n.clone(),
-                arm_position_m: tr.arm_position_m.clone(),
-                desired_position_m: tr.desired_position_m.clone(),
-                piston_position_m: (!tr.piston_position_m.is_empty())
-                    .then(|| tr.piston_position_m.clone()),
-            })
-        })
-        .collect();
-    let s = &scenario.params.simulation;
-    let title = format!(
-        "Constrained head impact at {} m/s, d_i = {} m ({})",
-        s.speed_m_per_s, s.contact_distance_m, scenario.meta.name
-    );
-    hpea_plot::plot_impact(&series, &title, path)
-        .map_err(|e| Failure::output(format!("cannot plot {}: {e}", path.display())))
+    hpea_report::plots::impact_plot(scenario, runs.iter().map(|r| &r.result), path)
+        .map_err(Failure::output)
 }
 
 /// The validation results as a table.

@@ -348,3 +348,46 @@ pub fn assumptions(scenario: &Scenario) -> Vec<String> {
     }
     out
 }
+
+/// The tracking runs the scenario asks for: each trajectory with pneumatic-only and hybrid,
+/// valve models identified once from the scenario's plant.
+pub fn tracking(
+    scenario: &Scenario,
+) -> Result<
+    Vec<(
+        hpea_control::trajectory::TrajectoryKind,
+        Vec<hpea_control::TrackingResult>,
+    )>,
+    ReportError,
+> {
+    let h = scenario
+        .validated_hpea()
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    let valves = hpea_control::identify_valves(&h.plant, &h.identification)
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    let setup = hpea_control::ClosedLoop {
+        plant: h.plant.clone(),
+        controller: h.controller.clone(),
+        valves,
+    };
+    let mut out = Vec::new();
+    for &kind in &scenario.report.tracking {
+        let traj = hpea_control::trajectory::Trajectory::new(kind);
+        let mut results = Vec::new();
+        for mode in [hpea_control::Mode::Pneumatic, hpea_control::Mode::Hybrid] {
+            let r = hpea_control::track(
+                &setup,
+                &traj,
+                &hpea_control::TrackingOptions {
+                    mode,
+                    record_trace: true,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| ReportError::Input(e.to_string()))?;
+            results.push(r);
+        }
+        out.push((kind, results));
+    }
+    Ok(out)
+}

@@ -97,7 +97,7 @@ pub fn write_report(
     progress("impacts at the scenario's speed");
     let impacts = compute::impacts(scenario)?;
     let fig_impact = out_dir.join("impact.svg");
-    plots::impact_plot(scenario, &impacts, &fig_impact)?;
+    plots::impact_plot(scenario, impacts.iter().map(|(r, _)| r), &fig_impact)?;
     figures.push(model::Figure {
         id: "fig-impact".into(),
         title: "Impact force and arm position against time".into(),
@@ -124,6 +124,36 @@ pub fn write_report(
             file,
             caption,
         });
+    }
+
+    let mut tracking = Vec::new();
+    if !scenario.report.tracking.is_empty() {
+        progress("closed-loop tracking");
+        let rows = compute::tracking(scenario)?;
+        for (kind, results) in &rows {
+            let file = format!("tracking_{}.svg", kind.name());
+            plots::tracking_plot(*kind, results, &out_dir.join(&file))?;
+            svgs.push(read_svg(&out_dir.join(&file))?);
+            figures.push(model::Figure {
+                id: format!("fig-track-{}", kind.name()),
+                title: format!("Tracking {}", kind.name()),
+                file,
+                caption: format!(
+                    "Table 5 trajectory {} ({}): desired and encoder angle [deg] and tracking error [deg] against time [s], pneumatic-only and hybrid, full simulated HPEA.",
+                    kind.table5_number(),
+                    kind.name()
+                ),
+            });
+            for r in results {
+                tracking.push(model::TrackingRow {
+                    trajectory: r.trajectory.clone(),
+                    actuator: r.actuator.name().into(),
+                    rmse_deg: r.rmse_deg,
+                    max_abs_error_deg: r.max_abs_error_deg,
+                    steady_state_error_deg: r.steady_state_error_deg,
+                });
+            }
+        }
     }
 
     progress("validation cases");
@@ -165,7 +195,7 @@ pub fn write_report(
         summary,
         impacts: impacts.into_iter().map(|(_, r)| r).collect(),
         sweep,
-        tracking: Vec::new(),
+        tracking,
         assumptions: compute::assumptions(scenario),
         validation,
         figures,

@@ -10,7 +10,6 @@ use hpea_plot::ImpactSeries;
 use hpea_scenario::Scenario;
 use hpea_sweep::{PointResult, SweepSpec};
 
-use crate::model::ImpactRow;
 use crate::ReportError;
 
 fn plot_err(p: &Path, e: hpea_plot::PlotError) -> ReportError {
@@ -20,15 +19,15 @@ fn plot_err(p: &Path, e: hpea_plot::PlotError) -> ReportError {
     }
 }
 
-/// The Fig. 7-style plot of the impacts' traces.
-pub fn impact_plot(
+/// The Fig. 7-style plot of the impacts' traces (runs without a trace are left out).
+pub fn impact_plot<'a>(
     scenario: &Scenario,
-    impacts: &[(ImpactResult, ImpactRow)],
+    impacts: impl IntoIterator<Item = &'a ImpactResult>,
     path: &Path,
 ) -> Result<(), ReportError> {
     let series: Vec<ImpactSeries> = impacts
-        .iter()
-        .filter_map(|(r, _)| {
+        .into_iter()
+        .filter_map(|r| {
             let tr = r.trace.as_ref()?;
             Some(ImpactSeries {
                 label: r.actuator.name().to_string(),
@@ -43,7 +42,7 @@ pub fn impact_plot(
         .collect();
     let s = &scenario.params.simulation;
     let title = format!(
-        "Constrained impact at {} m/s, d_i = {} m ({})",
+        "Constrained head impact at {} m/s, d_i = {} m ({})",
         s.speed_m_per_s, s.contact_distance_m, scenario.meta.name
     );
     hpea_plot::plot_impact(&series, &title, path).map_err(|e| plot_err(path, e))
@@ -177,4 +176,69 @@ pub fn sweep_plots(
         ));
     }
     Ok(written)
+}
+
+/// Angle and error of tracking runs (Figs. 9-13 style).
+pub fn tracking_plot(
+    kind: hpea_control::trajectory::TrajectoryKind,
+    results: &[hpea_control::TrackingResult],
+    path: &Path,
+) -> Result<(), ReportError> {
+    let mut angle = Vec::new();
+    let mut error = Vec::new();
+    for r in results {
+        let Some(tr) = &r.trace else { continue };
+        let name = r.actuator.name();
+        let color = if name == "hybrid" {
+            (0, 0, 0)
+        } else {
+            (200, 30, 30)
+        };
+        if angle.is_empty() {
+            angle.push(hpea_plot::Line {
+                label: "desired".into(),
+                x: tr.time_s.clone(),
+                y: tr
+                    .desired_angle_rad
+                    .iter()
+                    .map(|a| a.to_degrees())
+                    .collect(),
+                color: Some((120, 120, 120)),
+                dashed: true,
+            });
+        }
+        angle.push(hpea_plot::Line {
+            label: format!("{name} (encoder)"),
+            x: tr.time_s.clone(),
+            y: tr.sensed_angle_rad.iter().map(|a| a.to_degrees()).collect(),
+            color: Some(color),
+            dashed: false,
+        });
+        error.push(hpea_plot::Line {
+            label: format!("{name}: RMSE {:.4} deg", r.rmse_deg),
+            x: tr.time_s.clone(),
+            y: tr
+                .sensed_angle_rad
+                .iter()
+                .zip(&tr.desired_angle_rad)
+                .map(|(a, d)| (a - d).to_degrees())
+                .collect(),
+            color: Some(color),
+            dashed: false,
+        });
+    }
+    let panels = [
+        hpea_plot::Panel {
+            y_label: "angle [deg]".into(),
+            x_label: "time [s]".into(),
+            lines: angle,
+        },
+        hpea_plot::Panel {
+            y_label: "error [deg]".into(),
+            x_label: "time [s]".into(),
+            lines: error,
+        },
+    ];
+    hpea_plot::plot_lines(&panels, &format!("Tracking {}", kind.name()), path)
+        .map_err(|e| plot_err(path, e))
 }

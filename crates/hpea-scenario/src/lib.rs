@@ -185,6 +185,15 @@ impl Default for SweepSection {
     }
 }
 
+/// What the sign-off report adds (`[report]`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportSection {
+    /// Closed-loop tracking runs of the full HPEA to include (Table 5 trajectories), each
+    /// with the pneumatic-only and the hybrid actuator.
+    pub tracking: Vec<hpea_control::trajectory::TrajectoryKind>,
+}
+
 /// The file layout; flattened sections of `ImpactParams` (serde's `flatten` cannot be
 /// combined with `deny_unknown_fields`, so they are listed).
 #[derive(Debug, Default, Deserialize)]
@@ -207,6 +216,7 @@ struct ScenarioFile {
     full: hpea_coupled::FullImpactParams,
     sweep: SweepSection,
     scene: Option<hpea_scene::SceneParams>,
+    report: ReportSection,
 }
 
 /// A loaded scenario: descriptive fields, the check to apply and the parameters.
@@ -226,6 +236,8 @@ pub struct Scenario {
     pub sweep: SweepSection,
     /// The arm and the person in the cell (`[scene]`), for sweeps over contact points.
     pub scene: Option<hpea_scene::SceneParams>,
+    /// What the report adds.
+    pub report: ReportSection,
 }
 
 /// The ISO/TS 15066 verdict on one simulated impact.
@@ -254,6 +266,7 @@ impl Scenario {
             hpea: HpeaParams::default(),
             sweep: SweepSection::default(),
             scene: None,
+            report: ReportSection::default(),
         }
     }
 
@@ -286,6 +299,7 @@ impl Scenario {
             },
             sweep: file.sweep,
             scene: file.scene,
+            report: file.report,
         };
         if let Some(sc) = &scenario.scene {
             sc.validate().map_err(|e| ScenarioError::InvalidHpea {
