@@ -202,6 +202,21 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
+    // `hpea ... | head` closes stdout early: end quietly (as a shell tool should) instead of
+    // reporting the failed write as a crash. Every other panic keeps the default report.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default_hook(info);
+    }));
     let cli = Cli::parse();
     let result = match cli.command {
         None => default_run(),

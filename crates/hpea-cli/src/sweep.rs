@@ -324,7 +324,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         })?;
     bar.finish_and_clear();
     if shard == Shard::ALL {
-        write_plots(&spec, &args.out)?;
+        write_plots(&spec, &args.out, &run)?;
         if scenario.scene.is_some() {
             crate::scene::plot_cell(&build_scene(&scenario)?, &args.out.join("cell.svg"))?;
         }
@@ -352,8 +352,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn write_plots(spec: &SweepSpec, out: &Path) -> Result<(), Failure> {
-    hpea_report::plots::sweep_plots(spec, out)
+fn write_plots(spec: &SweepSpec, out: &Path, sim: &hpea_sweep::SimulateFn) -> Result<(), Failure> {
+    hpea_report::plots::sweep_plots(spec, out, sim)
         .map(|_| ())
         .map_err(|e| Failure::output(e.to_string()))
 }

@@ -185,6 +185,7 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
     o.push_str("</tbody></table>");
     figure(&mut o, report, svgs, "fig-heatmap");
     figure(&mut o, report, svgs, "fig-speed");
+    figure(&mut o, report, svgs, "fig-grid-speed");
     o.push_str("</section>\n");
 
     if !report.tracking.is_empty() {

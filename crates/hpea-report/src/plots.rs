@@ -55,6 +55,7 @@ pub fn impact_plot<'a>(
 pub fn sweep_plots(
     spec: &SweepSpec,
     out: &Path,
+    sim: &hpea_sweep::SimulateFn,
 ) -> Result<Vec<(String, String, String, String)>, ReportError> {
     let path = out.join("results.csv");
     let mut reader = csv::Reader::from_path(&path).map_err(|e| ReportError::Io {
@@ -169,11 +170,92 @@ pub fn sweep_plots(
         )
         .map_err(|e| plot_err(&p, e))?;
         written.push((
-            "fig-speed".to_string(),
+            "fig-grid-speed".to_string(),
             "max_passing_speed.svg".to_string(),
-            "Permissible speed along the arm".to_string(),
+            "Passing speeds on the sweep grid".to_string(),
             "For each contact distance [m], the fastest grid speed [m/s] up to which every point of the sweep passes, per actuator (0: none passes).".to_string(),
         ));
+        // The largest permissible speed along the arm by bisection, beside Annex A, for the
+        // first contact point's region and the first payload.
+        let first = &spec.contact_points[0];
+        let mut curves = Vec::new();
+        for a in &spec.actuators {
+            let mut probe = spec.clone();
+            probe.contact_points = dists
+                .iter()
+                .map(|&d| hpea_sweep::ContactPoint {
+                    label: format!("d={d}"),
+                    contact_distance_m: d,
+                    ..first.clone()
+                })
+                .collect();
+            let (mut sim_v, mut closed) = (Vec::new(), Vec::new());
+            for i in 0..dists.len() {
+                let m = hpea_sweep::max_speed(&probe, *a, i, spec.payloads_kg[0], sim, 1e-3)
+                    .map_err(|e| ReportError::Input(e.to_string()))?;
+                sim_v.push(m.max_speed_m_per_s.unwrap_or(f64::NAN));
+                closed.push(m.closed_form_max_speed_m_per_s.unwrap_or(f64::NAN));
+            }
+            let color = hpea_plot::series_color(a.name(), curves.len());
+            // Unresolved points (NaN) are left out of the line.
+            let keep = |y: &[f64]| -> (Vec<f64>, Vec<f64>) {
+                dists
+                    .iter()
+                    .zip(y)
+                    .filter(|(_, v)| v.is_finite())
+                    .map(|(d, v)| (*d, *v))
+                    .unzip()
+            };
+            let (x1, y1) = keep(&sim_v);
+            let (x2, y2) = keep(&closed);
+            if !x1.is_empty() {
+                curves.push(hpea_plot::Line {
+                    label: format!("{} simulated", a.name()),
+                    x: x1,
+                    y: y1,
+                    color: Some(color),
+                    dashed: false,
+                });
+            }
+            if !x2.is_empty() {
+                curves.push(hpea_plot::Line {
+                    label: format!("{} Annex A closed form", a.name()),
+                    x: x2,
+                    y: y2,
+                    color: Some(color),
+                    dashed: true,
+                });
+            }
+        }
+        if !curves.is_empty() {
+            let p = out.join("max_speed_along_arm.svg");
+            let panel = hpea_plot::Panel {
+                y_label: "largest permissible speed [m/s]".into(),
+                x_label: "contact distance [m]".into(),
+                lines: curves,
+            };
+            hpea_plot::plot_lines(
+                &[panel],
+                &format!(
+                    "Largest permissible speed along the arm ({}, {})",
+                    first.body_region,
+                    first.contact_type()
+                ),
+                &p,
+            )
+            .map_err(|e| plot_err(&p, e))?;
+            written.push((
+                "fig-speed".to_string(),
+                "max_speed_along_arm.svg".to_string(),
+                "Largest permissible speed along the arm".to_string(),
+                format!(
+                    "Largest permissible speed [m/s] by bisection (0.1 %, solid) and the Annex A closed form for the same masses (dashed) against contact distance [m], per actuator, for {} ({}) and {} kg payload; distances where no speed is resolved are left out.",
+                    first.body_region,
+                    first.contact_type(),
+                    spec.payloads_kg[0]
+                ),
+            ));
+        }
     }
     Ok(written)
 }
