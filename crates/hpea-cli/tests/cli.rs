@@ -4,75 +4,14 @@
 //! writes `hpea-out/` into the working directory), so tests can run in parallel and leave
 //! nothing behind in the workspace.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
 
+use common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------
-// Helpers
+// Helpers (the shared ones are in tests/common/mod.rs)
 // ---------------------------------------------------------------------------------------
-
-/// A temporary working directory, removed when dropped.
-struct Sandbox {
-    dir: PathBuf,
-}
-
-impl Sandbox {
-    fn new(name: &str) -> Sandbox {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let n = NEXT.fetch_add(1, Ordering::SeqCst);
-        let dir =
-            std::env::temp_dir().join(format!("hpea-cli-test-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        Sandbox { dir }
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
-    }
-
-    /// Runs `hpea` with `args` in this directory.
-    fn hpea(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_hpea"))
-            .args(args)
-            .current_dir(&self.dir)
-            .output()
-            .expect("run hpea")
-    }
-}
-
-impl Drop for Sandbox {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-/// Runs `hpea` with `args` in a fresh temporary directory.
-fn hpea(args: &[&str]) -> Output {
-    Sandbox::new("run").hpea(args)
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8(out.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Panics with both streams unless the run exited 0.
-fn assert_success(args: &[&str], out: &Output) {
-    assert!(
-        out.status.success(),
-        "hpea {args:?} failed with {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        stdout(out),
-        stderr(out)
-    );
-}
 
 /// `hpea impact --format json <args>`, parsed; the run must succeed.
 fn impact_json(args: &[&str]) -> Vec<Value> {
@@ -86,19 +25,6 @@ fn impact_json(args: &[&str]) -> Vec<Value> {
     }
 }
 
-/// The object of `actuator` in a JSON result array.
-fn row<'a>(rows: &'a [Value], actuator: &str) -> &'a Value {
-    rows.iter()
-        .find(|r| r["actuator"] == actuator)
-        .unwrap_or_else(|| panic!("no `{actuator}` object in {rows:#?}"))
-}
-
-fn num(v: &Value, key: &str) -> f64 {
-    v[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("`{key}` is not a number in {v:#}"))
-}
-
 fn electric_peak(args: &[&str]) -> f64 {
     num(row(&impact_json(args), "electric"), "peak_force_n")
 }
@@ -110,44 +36,8 @@ fn data(name: &str) -> String {
 
 /// The paper scenario shipped with the workspace.
 fn paper_scenario() -> String {
-    format!(
-        "{}/../../scenarios/paper-fig7.toml",
-        env!("CARGO_MANIFEST_DIR")
-    )
+    scenario("paper-fig7.toml")
 }
-
-/// Bad input: exit status 2, nothing on stdout, one `error:` message on stderr that
-/// contains every one of `needles`, and never a panic.
-fn assert_bad_input(args: &[&str], needles: &[&str]) -> String {
-    let out = hpea(args);
-    let err = stderr(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "hpea {args:?}: want exit status 2\nstdout:\n{}\nstderr:\n{err}",
-        stdout(&out)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "hpea {args:?}: bad input must print nothing on stdout, got:\n{}",
-        stdout(&out)
-    );
-    assert!(!err.contains("panicked"), "hpea {args:?} panicked:\n{err}");
-    assert_eq!(
-        err.lines().filter(|l| l.starts_with("error:")).count(),
-        1,
-        "hpea {args:?}: want exactly one error message, got:\n{err}"
-    );
-    for needle in needles {
-        assert!(
-            err.contains(needle),
-            "hpea {args:?}: the message should mention `{needle}`:\n{err}"
-        );
-    }
-    err
-}
-
-const ACTUATORS: [&str; 3] = ["electric", "pneumatic", "hybrid"];
 
 // ---------------------------------------------------------------------------------------
 // 1. The default run

@@ -5,52 +5,16 @@
 //! run identifies the valve models first (about a second), so the number of full runs is
 //! kept small and their outputs are reused within a test.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
 
+use common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------
-// Helpers (copied from tests/cli.rs: integration test files cannot share code)
+// Helpers (the shared ones are in tests/common/mod.rs)
 // ---------------------------------------------------------------------------------------
 
-/// A temporary working directory, removed when dropped.
-struct Sandbox {
-    dir: PathBuf,
-}
-
 impl Sandbox {
-    fn new(name: &str) -> Sandbox {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let n = NEXT.fetch_add(1, Ordering::SeqCst);
-        let dir = std::env::temp_dir().join(format!(
-            "hpea-full-impact-test-{}-{n}-{name}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        Sandbox { dir }
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
-    }
-
-    /// Writes `text` to `name` in this directory.
-    fn write(&self, name: &str, text: &str) {
-        std::fs::write(self.path(name), text).expect("write a test file");
-    }
-
-    /// Runs `hpea` with `args` in this directory.
-    fn hpea(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_hpea"))
-            .args(args)
-            .current_dir(&self.dir)
-            .output()
-            .expect("run hpea")
-    }
-
     /// `hpea impact --format json <args>` in this directory, parsed; the run must succeed.
     fn impact_json(&self, args: &[&str]) -> Vec<Value> {
         let mut all = vec!["impact", "--format", "json"];
@@ -64,58 +28,9 @@ impl Sandbox {
     }
 }
 
-impl Drop for Sandbox {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8(out.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Panics with both streams unless the run exited 0.
-fn assert_success(args: &[&str], out: &Output) {
-    assert!(
-        out.status.success(),
-        "hpea {args:?} failed with {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        stdout(out),
-        stderr(out)
-    );
-}
-
 /// `hpea impact --format json <args>` in a fresh temporary directory.
 fn impact_json(args: &[&str]) -> Vec<Value> {
     Sandbox::new("impact").impact_json(args)
-}
-
-/// The object of `actuator` in a JSON result array.
-fn row<'a>(rows: &'a [Value], actuator: &str) -> &'a Value {
-    rows.iter()
-        .find(|r| r["actuator"] == actuator)
-        .unwrap_or_else(|| panic!("no `{actuator}` object in {rows:#?}"))
-}
-
-/// A field that must be present (`v[key]` alone cannot tell a null from a missing field).
-fn field<'a>(v: &'a Value, key: &str) -> &'a Value {
-    v.as_object()
-        .unwrap_or_else(|| panic!("not a JSON object: {v:#}"))
-        .get(key)
-        .unwrap_or_else(|| panic!("no field `{key}` in {v:#}"))
-}
-
-/// A field that must be a finite number.
-fn num(v: &Value, key: &str) -> f64 {
-    let x = field(v, key)
-        .as_f64()
-        .unwrap_or_else(|| panic!("`{key}` is not a number in {v:#}"));
-    assert!(x.is_finite(), "`{key}` = {x} is not finite in {v:#}");
-    x
 }
 
 /// A field that must be present and null.
@@ -133,43 +48,6 @@ fn text<'a>(v: &'a Value, key: &str) -> &'a str {
 fn rel_close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs())
 }
-
-/// Bad input: exit status 2, nothing on stdout, one `error:` message on stderr that
-/// contains every one of `needles`, and never a panic.
-fn assert_bad_input_in(sandbox: &Sandbox, args: &[&str], needles: &[&str]) -> String {
-    let out = sandbox.hpea(args);
-    let err = stderr(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "hpea {args:?}: want exit status 2\nstdout:\n{}\nstderr:\n{err}",
-        stdout(&out)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "hpea {args:?}: bad input must print nothing on stdout, got:\n{}",
-        stdout(&out)
-    );
-    assert!(!err.contains("panicked"), "hpea {args:?} panicked:\n{err}");
-    assert_eq!(
-        err.lines().filter(|l| l.starts_with("error:")).count(),
-        1,
-        "hpea {args:?}: want exactly one error message, got:\n{err}"
-    );
-    for needle in needles {
-        assert!(
-            err.contains(needle),
-            "hpea {args:?}: the message should mention `{needle}`:\n{err}"
-        );
-    }
-    err
-}
-
-fn assert_bad_input(args: &[&str], needles: &[&str]) -> String {
-    assert_bad_input_in(&Sandbox::new("bad"), args, needles)
-}
-
-const ACTUATORS: [&str; 3] = ["electric", "pneumatic", "hybrid"];
 
 /// Severity of an ISO/TS 15066 verdict, in the order the combined verdict takes the worse.
 fn severity(verdict: &str) -> u8 {

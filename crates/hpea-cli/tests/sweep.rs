@@ -4,46 +4,19 @@
 //! parallel and leave nothing behind in the workspace. The sweeps are small (tens of points
 //! of the lumped model) so the whole file runs in a few seconds.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
 
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------
-// Helpers
+// Helpers (the shared ones are in tests/common/mod.rs)
 // ---------------------------------------------------------------------------------------
 
-/// A temporary working directory, removed when dropped.
-struct Sandbox {
-    dir: PathBuf,
-}
-
 impl Sandbox {
-    fn new(name: &str) -> Sandbox {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let n = NEXT.fetch_add(1, Ordering::SeqCst);
-        let dir =
-            std::env::temp_dir().join(format!("hpea-sweep-test-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        Sandbox { dir }
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
-    }
-
-    /// Runs `hpea` with `args` in this directory.
-    fn hpea(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_hpea"))
-            .args(args)
-            .current_dir(&self.dir)
-            .output()
-            .expect("run hpea")
-    }
-
     /// Runs `hpea` with `args` in this directory; the run must succeed. Returns stdout.
     fn ok(&self, args: &[&str]) -> String {
         let out = self.hpea(args);
@@ -73,42 +46,6 @@ impl Sandbox {
         let text = self.read(name);
         assert!(text.contains("<svg"), "{name} is not an SVG");
     }
-}
-
-impl Drop for Sandbox {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8(out.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Panics with both streams unless the run exited 0.
-fn assert_success(args: &[&str], out: &Output) {
-    assert!(
-        out.status.success(),
-        "hpea {args:?} failed with {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        stdout(out),
-        stderr(out)
-    );
-}
-
-fn num(v: &Value, key: &str) -> f64 {
-    v[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("`{key}` is not a number in {v:#}"))
-}
-
-/// A scenario file shipped with the workspace.
-fn scenario(name: &str) -> String {
-    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// A parsed `results.csv`: the header and one map per row.
@@ -163,45 +100,6 @@ fn val(row: &BTreeMap<String, String>, key: &str) -> f64 {
     opt(row, key).unwrap_or_else(|| panic!("`{key}` is empty in {row:?}"))
 }
 
-/// Bad input: exit status 2, nothing on stdout, exactly one `error:` line on stderr that
-/// contains every one of `needles`, never a panic. With `single_line`, stderr holds nothing
-/// but that one line (clap adds a usage block, so its errors are checked without it).
-fn assert_bad_input_in(sb: &Sandbox, args: &[&str], needles: &[&str], single_line: bool) {
-    let out = sb.hpea(args);
-    let err = stderr(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "hpea {args:?}: want exit status 2\nstdout:\n{}\nstderr:\n{err}",
-        stdout(&out)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "hpea {args:?}: bad input must print nothing on stdout, got:\n{}",
-        stdout(&out)
-    );
-    assert!(!err.contains("panicked"), "hpea {args:?} panicked:\n{err}");
-    assert_eq!(
-        err.lines().filter(|l| l.starts_with("error:")).count(),
-        1,
-        "hpea {args:?}: want exactly one error message, got:\n{err}"
-    );
-    if single_line {
-        assert_eq!(
-            err.lines().filter(|l| !l.trim().is_empty()).count(),
-            1,
-            "hpea {args:?}: want one line on stderr, got:\n{err}"
-        );
-    }
-    for needle in needles {
-        assert!(
-            err.contains(needle),
-            "hpea {args:?}: the message should mention `{needle}`:\n{err}"
-        );
-    }
-}
-
-const ACTUATORS: [&str; 3] = ["electric", "pneumatic", "hybrid"];
 const VERDICTS: [&str; 5] = ["PASS", "FAIL", "NOT-PERMISSIBLE", "INCONCLUSIVE", "ERROR"];
 
 /// A 60-point sweep of the paper's arm: 3 actuators x 2 distances x 2 payloads x 5 speeds.
@@ -442,12 +340,7 @@ fn merging_some_shards_reports_the_missing_points() {
 fn merging_a_shard_twice_is_an_error() {
     let sb = Sandbox::new("twice");
     single_and_shards(&sb);
-    assert_bad_input_in(
-        &sb,
-        &["merge", "d1", "d1", "--out", "m"],
-        &["overlapping"],
-        true,
-    );
+    assert_one_line_bad_input_in(&sb, &["merge", "d1", "d1", "--out", "m"], &["overlapping"]);
 }
 
 #[test]
@@ -699,7 +592,7 @@ fn bad_sweep_options_are_rejected_before_anything_is_written() {
         let sb = Sandbox::new("bad-sweep");
         let mut args = vec!["sweep", "--out", "bad"];
         args.extend_from_slice(extra);
-        assert_bad_input_in(&sb, &args, needles, true);
+        assert_one_line_bad_input_in(&sb, &args, needles);
         assert!(
             !sb.path("bad").exists(),
             "hpea {args:?}: bad input created the output directory"
@@ -710,37 +603,31 @@ fn bad_sweep_options_are_rejected_before_anything_is_written() {
 #[test]
 fn sweep_without_out_is_a_usage_error() {
     let sb = Sandbox::new("no-out");
-    assert_bad_input_in(&sb, &["sweep", "--speeds", "0.25"], &["--out"], false);
+    assert_bad_input_in(&sb, &["sweep", "--speeds", "0.25"], &["--out"]);
 }
 
 #[test]
 fn merge_of_a_directory_without_results_is_rejected() {
     let sb = Sandbox::new("merge-empty");
     std::fs::create_dir_all(sb.path("empty")).expect("mkdir");
-    assert_bad_input_in(
-        &sb,
-        &["merge", "empty", "--out", "m"],
-        &["results.csv"],
-        true,
-    );
+    assert_one_line_bad_input_in(&sb, &["merge", "empty", "--out", "m"], &["results.csv"]);
     assert!(!sb.path("m/results.csv").exists());
 }
 
 #[test]
 fn scene_of_a_scenario_without_a_scene_is_rejected() {
     let sb = Sandbox::new("no-scene");
-    assert_bad_input_in(
+    assert_one_line_bad_input_in(
         &sb,
         &["scene", &scenario("paper-fig7.toml")],
         &["no [scene] section"],
-        true,
     );
 }
 
 #[test]
 fn max_speed_with_an_unknown_region_is_rejected() {
     let sb = Sandbox::new("max-speed-knee");
-    assert_bad_input_in(
+    assert_one_line_bad_input_in(
         &sb,
         &[
             "max-speed",
@@ -750,6 +637,5 @@ fn max_speed_with_an_unknown_region_is_rejected() {
             "knee",
         ],
         &["--body-region", "knee"],
-        true,
     );
 }

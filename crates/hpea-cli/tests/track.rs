@@ -9,76 +9,18 @@
 //! with `--valve-models`. The runs that must identify on the fly (the determinism check and
 //! the explicit-switching plant) say so.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
+use common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------
-// Helpers
+// Helpers (the shared ones are in tests/common/mod.rs)
 // ---------------------------------------------------------------------------------------
-
-/// A temporary working directory, removed when dropped.
-struct Sandbox {
-    dir: PathBuf,
-}
-
-impl Sandbox {
-    fn new(name: &str) -> Sandbox {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let n = NEXT.fetch_add(1, Ordering::SeqCst);
-        let dir =
-            std::env::temp_dir().join(format!("hpea-track-test-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        Sandbox { dir }
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
-    }
-
-    /// Writes `text` to `name` in this directory.
-    fn write(&self, name: &str, text: &str) {
-        std::fs::write(self.path(name), text).expect("write a test input file");
-    }
-
-    /// Runs `hpea` with `args` in this directory.
-    fn hpea(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_hpea"))
-            .args(args)
-            .current_dir(&self.dir)
-            .output()
-            .expect("run hpea")
-    }
-}
-
-impl Drop for Sandbox {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8(out.stderr.clone()).expect("stderr is UTF-8")
-}
-
-/// Panics with both streams unless the run exited 0.
-fn assert_success(args: &[&str], out: &Output) {
-    assert!(
-        out.status.success(),
-        "hpea {args:?} failed with {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        stdout(out),
-        stderr(out)
-    );
-}
 
 /// The inverse valve models of the paper's plant, identified once per test process with
 /// `hpea identify-valves --out` into Cargo's temporary directory for integration tests
@@ -153,12 +95,6 @@ fn track_json(args: &[&str]) -> Value {
     json_object(&all, &out)
 }
 
-fn num(v: &Value, key: &str) -> f64 {
-    v[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("`{key}` is not a number in {v:#}"))
-}
-
 /// The metrics every tracking result reports as numbers.
 const METRICS: [&str; 6] = [
     "rmse_deg",
@@ -178,42 +114,6 @@ fn assert_finite_metrics(r: &Value) {
     let rmse = num(r, "rmse_deg");
     let max = num(r, "max_abs_error_deg");
     assert!(rmse <= max, "RMSE {rmse} above MaxAE {max}: {r:#}");
-}
-
-/// Bad input, run in `sb`: exit status 2, nothing on stdout, one `error:` message on stderr
-/// that contains every one of `needles`, and never a panic.
-fn assert_bad_input_in(sb: &Sandbox, args: &[&str], needles: &[&str]) -> String {
-    let out = sb.hpea(args);
-    let err = stderr(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "hpea {args:?}: want exit status 2\nstdout:\n{}\nstderr:\n{err}",
-        stdout(&out)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "hpea {args:?}: bad input must print nothing on stdout, got:\n{}",
-        stdout(&out)
-    );
-    assert!(!err.contains("panicked"), "hpea {args:?} panicked:\n{err}");
-    assert_eq!(
-        err.lines().filter(|l| l.starts_with("error:")).count(),
-        1,
-        "hpea {args:?}: want exactly one error message, got:\n{err}"
-    );
-    for needle in needles {
-        assert!(
-            err.contains(needle),
-            "hpea {args:?}: the message should mention `{needle}`:\n{err}"
-        );
-    }
-    err
-}
-
-/// [`assert_bad_input_in`] in a fresh directory.
-fn assert_bad_input(args: &[&str], needles: &[&str]) -> String {
-    assert_bad_input_in(&Sandbox::new("bad"), args, needles)
 }
 
 /// `hpea track --trajectory sine-1hz --valve-models <shared> <extra>`, which must be
