@@ -162,6 +162,10 @@ struct ImpactArgs {
     /// Protective stop: contact force at which the collision detector fires, N.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     stop_threshold_n: Option<f64>,
+    /// Protective stop with a position-error detector instead: the error at the contact
+    /// point at which it fires, m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    stop_position_error_m: Option<f64>,
     /// Protective stop: time from detection until the stop takes effect, s.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     reaction_time: Option<f64>,
@@ -478,11 +482,18 @@ fn apply_overrides(scenario: &mut Scenario, args: &ImpactArgs) -> Result<(), Fai
             InitialChoice::SteadyLag => InitialState::SteadyLag,
         };
     }
-    if args.stop_threshold_n.is_some() || args.reaction_time.is_some() || args.after_stop.is_some()
+    if args.stop_threshold_n.is_some()
+        || args.stop_position_error_m.is_some()
+        || args.reaction_time.is_some()
+        || args.after_stop.is_some()
     {
         let stop = p.stop.get_or_insert_with(Default::default);
         if let Some(v) = args.stop_threshold_n {
             stop.threshold_n = v;
+        }
+        if let Some(v) = args.stop_position_error_m {
+            stop.detector = hpea_impact::Detector::PositionError;
+            stop.position_error_threshold_m = v;
         }
         if let Some(v) = args.reaction_time {
             stop.reaction_time_s = v;

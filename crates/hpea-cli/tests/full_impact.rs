@@ -674,3 +674,35 @@ fn lumped_trace_desired_position_is_frozen_after_a_stop() {
         "lumped model, track: the desired position should be frozen after the stop at {stop_time} s, goes from {first} m to {last} m"
     );
 }
+
+#[test]
+fn position_error_detector_fires_later_than_a_force_sensor_and_still_bounds_the_force() {
+    let base = [
+        "--actuator",
+        "hybrid",
+        "--after-stop",
+        "vent",
+        "--window",
+        "0.3",
+        "--model",
+        "full",
+    ];
+    let by_force = impact_json(&[&base[..], &["--stop-threshold-n", "10"]].concat());
+    let by_error = impact_json(&[&base[..], &["--stop-position-error-m", "0.002"]].concat());
+    let (f, e) = (&by_force[0], &by_error[0]);
+    let (tf, te) = (num(f, "detection_time_s"), num(e, "detection_time_s"));
+    assert!(
+        te > tf,
+        "position error {te} s should see the collision after the force sensor {tf} s"
+    );
+    assert!(num(e, "final_force_n") <= num(e, "peak_force_n"));
+    assert_eq!(text(e, "after_stop"), "vent");
+}
+
+#[test]
+fn zero_position_error_threshold_is_rejected() {
+    assert_bad_input(
+        &["impact", "--stop-position-error-m", "0"],
+        &["stop.position_error_threshold_m"],
+    );
+}

@@ -364,7 +364,10 @@ impl PreparedImpact {
             let t = k as f64 * period;
             let f_now = plant.outputs().contact_force_n;
             if let (Some(s), None) = (stop, detection) {
-                if f_now >= s.threshold_n {
+                // The position error the controller sees: sensed angle against the
+                // desired one, at the contact point.
+                let sensed = plant.clone().sense().theta_rad;
+                if s.fires(f_now, d_i * (sensed - theta_d)) {
                     detection = Some(t);
                     let samples = (s.reaction_time_s / period - 1e-9).ceil().max(0.0);
                     stop_at = Some(t + samples * period);

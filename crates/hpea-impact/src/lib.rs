@@ -27,5 +27,7 @@ pub mod sim;
 pub use error::ImpactError;
 pub use hpea_contact::{ContactDamping, ContactModel};
 pub use model::{Actuator, ContactPointModel};
-pub use params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState, ProtectiveStopParams};
+pub use params::{
+    AfterStop, AirStiffnessModel, Detector, ImpactParams, InitialState, ProtectiveStopParams,
+};
 pub use sim::{simulate, simulate_all, ImpactResult, RunOptions, Trace};

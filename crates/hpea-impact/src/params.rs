@@ -63,13 +63,31 @@ impl AfterStop {
     }
 }
 
+/// What the collision detector watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detector {
+    /// The contact force (an idealised force sensor at the contact) reaches `threshold_n`.
+    #[default]
+    Force,
+    /// The position error at the contact point, `|x_r - x_d|` (from the sensed position in
+    /// the full model), reaches `position_error_threshold_m`: what a robot without a force
+    /// sensor can see.
+    PositionError,
+}
+
 /// A protective stop: a collision detector and a reaction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProtectiveStopParams {
-    /// The detector fires at the first controller sample at which the contact force (an
-    /// idealised force sensor at the contact) reaches this.
+    /// Which detector.
+    pub detector: Detector,
+    /// Force detector: fires at the first controller sample at which the contact force
+    /// reaches this.
     pub threshold_n: f64,
+    /// Position-error detector: fires at the first controller sample at which the position
+    /// error at the contact point reaches this (default 2 mm).
+    pub position_error_threshold_m: f64,
     /// Time from detection until the stop takes effect (rounded up to a controller sample).
     pub reaction_time_s: f64,
     /// What happens then.
@@ -79,9 +97,21 @@ pub struct ProtectiveStopParams {
 impl Default for ProtectiveStopParams {
     fn default() -> Self {
         ProtectiveStopParams {
+            detector: Detector::Force,
             threshold_n: 20.0,
+            position_error_threshold_m: 0.002,
             reaction_time_s: 0.01,
             after: AfterStop::Track,
+        }
+    }
+}
+
+impl ProtectiveStopParams {
+    /// Whether the detector fires for this contact force and position error.
+    pub fn fires(&self, contact_force_n: f64, position_error_m: f64) -> bool {
+        match self.detector {
+            Detector::Force => contact_force_n >= self.threshold_n,
+            Detector::PositionError => position_error_m.abs() >= self.position_error_threshold_m,
         }
     }
 }
@@ -510,6 +540,10 @@ impl ImpactParams {
         }
         if let Some(stop) = &self.stop {
             positive("stop.threshold_n", stop.threshold_n)?;
+            positive(
+                "stop.position_error_threshold_m",
+                stop.position_error_threshold_m,
+            )?;
             within("stop.reaction_time_s", stop.reaction_time_s, 0.0, 10.0)?;
         }
         non_negative("link.inertia_kg_m2", self.link.inertia_kg_m2)?;

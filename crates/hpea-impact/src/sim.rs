@@ -544,7 +544,7 @@ pub fn simulate(
                 return Err(e);
             }
             if let (Some(p), None) = (stop, detection_time) {
-                if st.ev.f_i >= p.threshold_n {
+                if p.fires(st.ev.f_i, st.x_r - (x_d0 + v0 * t)) {
                     detection_time = Some(t);
                     let samples = (p.reaction_time_s / sim.controller_period_s - 1e-9)
                         .ceil()

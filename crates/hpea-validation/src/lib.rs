@@ -176,6 +176,8 @@ pub struct Case {
     pub bound: Option<Bound>,
     /// For stop cases.
     pub after_stop: Option<hpea_impact::AfterStop>,
+    /// For stop cases: the detector.
+    pub detector: Option<hpea_impact::Detector>,
     /// Speed override.
     pub speed_m_per_s: Option<f64>,
     /// Body region constrained (quasi-static) or free (transient).
@@ -938,8 +940,11 @@ fn compute(case: &Case) -> Result<Value, String> {
         Check::StopFinalOverPeak => {
             let a = need_actuator(case)?;
             let mut p = paper_with_window(case);
+            let detector = case.detector.unwrap_or_default();
             p.stop = Some(hpea_impact::ProtectiveStopParams {
+                detector,
                 threshold_n: 10.0,
+                position_error_threshold_m: 0.002,
                 reaction_time_s: 0.01,
                 after: case.after_stop.unwrap_or_default(),
             });
@@ -947,7 +952,11 @@ fn compute(case: &Case) -> Result<Value, String> {
             Ok(Value::Number(
                 r.final_force_n / r.peak_force_n,
                 format!(
-                    "stop at 10 N, 10 ms reaction, {}: detected {:?} s, peak {:.2} N, after the stop {:.2} N, left {:.2} N after {:.2} s",
+                    "stop at {}, 10 ms reaction, {}: detected {:?} s, peak {:.2} N, after the stop {:.2} N, left {:.2} N after {:.2} s",
+                    match detector {
+                        hpea_impact::Detector::Force => "10 N",
+                        hpea_impact::Detector::PositionError => "2 mm position error",
+                    },
                     r.after_stop.map_or("-", |x| x.name()),
                     r.detection_time_s,
                     r.peak_force_n,
