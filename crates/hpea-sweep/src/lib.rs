@@ -1003,6 +1003,28 @@ mod tests {
     }
 
     #[test]
+    fn an_unresolved_bisection_is_not_a_pass() {
+        // A simulation whose peak is always at the end of its window never resolves, however
+        // long the window: there is no largest permissible speed, only a note.
+        let s = spec();
+        let rising = |p: &ImpactParams, a: Actuator| -> Result<ImpactResult, String> {
+            let mut r = lumped(p, a)?;
+            r.peak_at_window_end = true;
+            Ok(r)
+        };
+        let m = max_speed(&s, Actuator::Electric, 0, 0.0, &rising, 1e-3).unwrap();
+        assert_eq!(m.max_speed_m_per_s, None);
+        assert!(!m.converged);
+        assert!(m.note.contains("INCONCLUSIVE"), "{}", m.note);
+        // And a failing simulation gives no speed either.
+        let failing =
+            |_: &ImpactParams, _: Actuator| -> Result<ImpactResult, String> { Err("boom".into()) };
+        let m = max_speed(&s, Actuator::Electric, 0, 0.0, &failing, 1e-3).unwrap();
+        assert_eq!(m.max_speed_m_per_s, None);
+        assert!(m.note.contains("ERROR"), "{}", m.note);
+    }
+
+    #[test]
     fn points_are_numbered_speed_fastest() {
         let mut s = spec();
         s.speeds_m_per_s = vec![0.1, 0.2];
