@@ -4,8 +4,9 @@
 //! duty follows a deterministic pseudo-random sequence of levels in [0, 1] held for 10 to
 //! 150 ms (ChaCha8 from a fixed seed), while the other group is vented (duty 0). At every
 //! 1 kHz sample the sensed (95 Hz filtered) pressure and the applied duty are recorded.
-//! Offline, the true pressure is recovered from the first-order sensor filter
-//! (`P = P_hat + tau P_hat'`, central differences), the mass flow during each sample
+//! Offline, the sensed pressure is optionally smoothed by a zero-phase moving average
+//! (`smoothing_s`, off by default), the true pressure is recovered from the first-order sensor
+//! filter (`P = P_hat + tau P_hat'`, central differences), the mass flow during each sample
 //! interval from eq. 3 with the volume fixed (`mdot = V P' / (k R T)`), and its derivative
 //! by central differences. The samples `(mdot, mddot, P_hat) -> u` are fitted by
 //! [`InverseValveModel::fit`] with the paper's orders A = 1, B = 3, G = 3.
@@ -36,6 +37,13 @@ pub struct IdentificationParams {
     pub seed: u64,
     /// Polynomial orders (A = 1, B = 3, G = 3).
     pub orders: PolynomialOrders,
+    /// Width of an optional zero-phase moving average applied to the sensed pressure before
+    /// it is differentiated (default 0: none). With noisy pressure sensors the
+    /// sample-to-sample derivative swamps the mass-flow estimate (1 kPa of noise
+    /// differentiated at 1 kHz is about 1 g/s, a third of the valve's range) and the fit
+    /// fails; smoothing helps against noise but blurs the duty steps, and the fit then
+    /// predicts fast transients worse (see validation/README.md).
+    pub smoothing_s: f64,
 }
 
 impl Default for IdentificationParams {
@@ -48,6 +56,7 @@ impl Default for IdentificationParams {
             period_s: 1e-3,
             seed: 2019,
             orders: PolynomialOrders::default(),
+            smoothing_s: 0.0,
         }
     }
 }
@@ -158,6 +167,22 @@ pub fn identification_samples(
     }
     let s = plant.sense();
     sensed.push(if group == 1 { s.p1_pa } else { s.p2_pa });
+    if !(id.smoothing_s.is_finite() && id.smoothing_s >= 0.0 && id.smoothing_s <= 1.0) {
+        return Err(ControlError::invalid(
+            "identification.smoothing_s",
+            id.smoothing_s,
+            "a number in [0, 1] s",
+        ));
+    }
+    // Offline zero-phase smoothing of the sensed pressure (used for the derivatives only).
+    let half = ((id.smoothing_s / id.period_s) / 2.0).round() as usize;
+    let smooth: Vec<f64> = (0..sensed.len())
+        .map(|k| {
+            let lo = k.saturating_sub(half);
+            let hi = (k + half).min(sensed.len() - 1);
+            sensed[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
+        })
+        .collect();
 
     // Offline: undo the sensor filter, then eq. 3 with V' = 0.
     let t = id.period_s;
@@ -171,7 +196,7 @@ pub fn identification_samples(
         .map(|k| {
             let lo = k.saturating_sub(1);
             let hi = (k + 1).min(m - 1);
-            sensed[k] + tau * (sensed[hi] - sensed[lo]) / ((hi - lo) as f64 * t)
+            smooth[k] + tau * (smooth[hi] - smooth[lo]) / ((hi - lo) as f64 * t)
         })
         .collect();
     // mdot during sample interval k: from P(k) to P(k+1).
