@@ -37,11 +37,24 @@ fn all() -> Vec<Trajectory> {
         .collect()
 }
 
-/// Central-difference check of velocity and acceleration at `t`.
+/// Check of velocity and acceleration at `t` against the five-point central difference
+/// (fourth order: truncation error `H^4 f^(5) / 30`). The three-point difference used before
+/// has a truncation error `H^2 f''' / 6`, which for a 50 ms cycloid of 1 rad is 3e-5 of the
+/// velocity and made the 1e-6 tolerance fail for short segments; with five points it is
+/// below 1e-11, and rounding (`eps |theta| / H`, about 3e-11) stays far below the tolerance.
 fn check_derivatives(tr: &Trajectory, t: f64) {
-    let (m, p, c) = (tr.at(t - H), tr.at(t + H), tr.at(t));
-    let dv = (p.angle_rad - m.angle_rad) / (2.0 * H);
-    let da = (p.velocity_rad_per_s - m.velocity_rad_per_s) / (2.0 * H);
+    let (m2, m1, p1, p2, c) = (
+        tr.at(t - 2.0 * H),
+        tr.at(t - H),
+        tr.at(t + H),
+        tr.at(t + 2.0 * H),
+        tr.at(t),
+    );
+    let d5 = |f: &dyn Fn(&hpea_control::trajectory::Setpoint) -> f64| {
+        (-f(&p2) + 8.0 * f(&p1) - 8.0 * f(&m1) + f(&m2)) / (12.0 * H)
+    };
+    let dv = d5(&|s| s.angle_rad);
+    let da = d5(&|s| s.velocity_rad_per_s);
     let tol = |x: f64| 1e-6 * x.abs().max(1.0);
     assert!(
         (dv - c.velocity_rad_per_s).abs() < tol(c.velocity_rad_per_s),
