@@ -252,6 +252,18 @@ pub struct Command {
     pub sensed: Option<Sensed>,
 }
 
+impl Command {
+    /// The plant inputs of this command (valves under PWM, none shut).
+    pub fn inputs(&self) -> hpea_plant::Inputs {
+        hpea_plant::Inputs {
+            duty_cg1: self.duty_cg1,
+            duty_cg2: self.duty_cg2,
+            motor_command_v: self.motor_command_v,
+            shut_all_valves: false,
+        }
+    }
+}
+
 /// Model constants the controller takes from the plant's data sheet (not its state).
 #[derive(Debug, Clone)]
 struct ActuatorModel {

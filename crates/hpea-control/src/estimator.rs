@@ -172,28 +172,15 @@ pub fn estimate_payload(
     // Undo the known first-order pressure-sensor filter (P = P_hat + tau P_hat'), as the
     // valve identification does, so the torque is not measured late.
     let tau_filter = 1.0 / (2.0 * std::f64::consts::PI * plant.params().sensors.pressure_filter_hz);
-    let torque: Vec<f64> = (0..dp.len())
-        .map(|k| {
-            let lo = k.saturating_sub(1);
-            let hi = (k + 1).min(dp.len() - 1);
-            let rate = if hi > lo {
-                (dp[hi] - dp[lo]) / ((hi - lo) as f64 * period)
-            } else {
-                0.0
-            };
-            rp * area * (dp[k] + tau_filter * rate) + motor[k]
-        })
+    let torque: Vec<f64> = crate::signal::undo_first_order_filter(&dp, tau_filter, period)
+        .iter()
+        .zip(&motor)
+        .map(|(p, m)| rp * area * p + m)
         .collect();
 
     // Zero-phase moving average, then central second difference.
     let half = ((p.smoothing_s / period) / 2.0).round() as usize;
-    let smooth: Vec<f64> = (0..theta.len())
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half).min(theta.len() - 1);
-            theta[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
-        })
-        .collect();
+    let smooth = crate::signal::moving_average(&theta, half);
     let f = &ctrl.params().friction;
     let d_p = ctrl.params().nominal_payload_distance_m;
     let (mut acc, mut gsin, mut y) = (Vec::new(), Vec::new(), Vec::new());

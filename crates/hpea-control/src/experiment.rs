@@ -159,12 +159,7 @@ pub(crate) fn run_loop(
         let sp = trajectory.at(t);
         let sensed = plant.sense();
         let cmd = ctrl.update(&sp, &sensed);
-        plant.set_inputs(Inputs {
-            duty_cg1: cmd.duty_cg1,
-            duty_cg2: cmd.duty_cg2,
-            motor_command_v: cmd.motor_command_v,
-            ..Default::default()
-        });
+        plant.set_inputs(cmd.inputs());
         plant.advance(steps)?;
         each(t, &sp, plant, &cmd);
     }

@@ -176,13 +176,7 @@ pub fn identification_samples(
     }
     // Offline zero-phase smoothing of the sensed pressure (used for the derivatives only).
     let half = ((id.smoothing_s / id.period_s) / 2.0).round() as usize;
-    let smooth: Vec<f64> = (0..sensed.len())
-        .map(|k| {
-            let lo = k.saturating_sub(half);
-            let hi = (k + half).min(sensed.len() - 1);
-            sensed[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
-        })
-        .collect();
+    let smooth = crate::signal::moving_average(&sensed, half);
 
     // Offline: undo the sensor filter, then eq. 3 with V' = 0.
     let t = id.period_s;
@@ -191,14 +185,7 @@ pub fn identification_samples(
     let v = if group == 1 { v1 } else { v2 };
     let a = &plant_params.air;
     let krt = a.heat_capacity_ratio * a.gas_constant_j_per_kg_k * a.temperature_k;
-    let m = sensed.len();
-    let p_true: Vec<f64> = (0..m)
-        .map(|k| {
-            let lo = k.saturating_sub(1);
-            let hi = (k + 1).min(m - 1);
-            smooth[k] + tau * (smooth[hi] - smooth[lo]) / ((hi - lo) as f64 * t)
-        })
-        .collect();
+    let p_true = crate::signal::undo_first_order_filter(&smooth, tau, t);
     // mdot during sample interval k: from P(k) to P(k+1).
     let mdot: Vec<f64> = (0..n)
         .map(|k| v * (p_true[k + 1] - p_true[k]) / t / krt)

@@ -7,6 +7,7 @@ pub mod estimator;
 pub mod experiment;
 pub mod identify;
 pub mod inverse_valve;
+pub mod signal;
 pub mod trajectory;
 
 pub use controller::{Command, Controller, ControllerParams};

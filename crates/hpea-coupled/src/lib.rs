@@ -262,12 +262,7 @@ pub fn prepare(
         let cmd = ctrl.update(&sp, &sensed);
         let before = plant.clone();
         let before_ctrl = ctrl.clone();
-        plant.set_inputs(Inputs {
-            duty_cg1: cmd.duty_cg1,
-            duty_cg2: cmd.duty_cg2,
-            motor_command_v: cmd.motor_command_v,
-            shut_all_valves: false,
-        });
+        plant.set_inputs(cmd.inputs());
         plant.advance(steps)?;
         if v > 0.0 && plant.state().theta_rad >= theta_c {
             // Contact began in this sample: restart the window from its start.
@@ -384,21 +379,11 @@ impl PreparedImpact {
                     let cmd = ctrl.update(&sp, &plant.sense());
                     saturated |= cmd.desired_motor_torque_nm.abs()
                         >= plant.params().motor.peak_torque_nm - 1e-12;
-                    Inputs {
-                        duty_cg1: cmd.duty_cg1,
-                        duty_cg2: cmd.duty_cg2,
-                        motor_command_v: cmd.motor_command_v,
-                        shut_all_valves: false,
-                    }
+                    cmd.inputs()
                 }
                 Some((th, AfterStop::Track)) => {
                     let cmd = ctrl.update(&Setpoint::at_rest(th), &plant.sense());
-                    Inputs {
-                        duty_cg1: cmd.duty_cg1,
-                        duty_cg2: cmd.duty_cg2,
-                        motor_command_v: cmd.motor_command_v,
-                        shut_all_valves: false,
-                    }
+                    cmd.inputs()
                 }
                 Some((_, AfterStop::Hold)) => Inputs {
                     shut_all_valves: true,

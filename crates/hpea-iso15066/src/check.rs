@@ -41,6 +41,22 @@ impl Verdict {
     pub const fn is_pass(self) -> bool {
         matches!(self, Verdict::Pass)
     }
+
+    /// The worse of two verdicts: PASS < INCONCLUSIVE < FAIL < NOT-PERMISSIBLE. Combining
+    /// the checks of one contact (force and pressure, impact and clamping) keeps the worst.
+    pub fn worse(self, other: Verdict) -> Verdict {
+        let severity = |v: Verdict| match v {
+            Verdict::Pass => 0,
+            Verdict::Inconclusive => 1,
+            Verdict::Fail => 2,
+            Verdict::NotPermissible => 3,
+        };
+        if severity(other) > severity(self) {
+            other
+        } else {
+            self
+        }
+    }
 }
 
 impl fmt::Display for Verdict {
@@ -282,6 +298,19 @@ pub fn check_peak_pressure(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn worse_keeps_the_more_severe_verdict_in_either_order() {
+        use Verdict::*;
+        let order = [Pass, Inconclusive, Fail, NotPermissible];
+        for (i, &a) in order.iter().enumerate() {
+            for (j, &b) in order.iter().enumerate() {
+                let expected = order[i.max(j)];
+                assert_eq!(a.worse(b), expected, "{a} vs {b}");
+            }
+        }
+    }
+
     use super::*;
     use proptest::prelude::*;
     use BodyRegion::*;

@@ -401,19 +401,9 @@ impl Scenario {
             )?),
             None => None,
         };
-        let rank = |v: Verdict| match v {
-            Verdict::Pass => 0,
-            Verdict::Inconclusive => 1,
-            Verdict::Fail => 2,
-            _ => 3,
-        };
         let verdict = clamping
             .as_ref()
-            .map(ForceCheck::verdict)
-            .into_iter()
-            .chain(std::iter::once(force.verdict()))
-            .max_by_key(|v| rank(*v))
-            .unwrap_or(Verdict::Inconclusive);
+            .map_or(force.verdict(), |c| force.verdict().worse(c.verdict()));
         Ok(Assessment {
             force,
             clamping,

@@ -319,15 +319,6 @@ pub fn peak_pressure_pa(
     }
 }
 
-fn rank(v: Verdict) -> u8 {
-    match v {
-        Verdict::Pass => 0,
-        Verdict::Inconclusive => 1,
-        Verdict::Fail => 2,
-        _ => 3,
-    }
-}
-
 /// Evaluates one design point. Never panics; a failed simulation is an `ERROR` row.
 pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &SimulateFn) -> PointResult {
     let c = &spec.contact_points[point.contact];
@@ -378,11 +369,7 @@ pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &SimulateFn) -> Poin
     row.margin_n = force.margin_n();
     row.peak_pressure_pa = Some(p);
     row.pressure_margin_pa = pressure.margin_pa();
-    let mut verdict = if rank(pressure.verdict()) > rank(force.verdict()) {
-        pressure.verdict()
-    } else {
-        force.verdict()
-    };
+    let mut verdict = force.verdict().worse(pressure.verdict());
     let mut notes = Vec::new();
     if verdict == Verdict::NotPermissible {
         notes.push(format!(
