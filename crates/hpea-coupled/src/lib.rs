@@ -698,21 +698,19 @@ pub fn locked_valve_stiffness_nm_per_rad(
 }
 
 /// The linearisation of eq. 6 with shut valves at a state: `dP_j/P_j = -n dV_j/V_j`, so
-/// `K = n A_g^2 r_p^2 (P1/V1 + P2/V2)` at the joint (`n` = k, adiabatic).
+/// `K = n A_g^2 r_p^2 (P1/V1 + P2/V2)` at the joint (`n` = k, adiabatic): the one
+/// description of it, [`hpea_pneumatics::RackAndPinion::locked_air_stiffness_nm_per_rad`],
+/// which the lumped model's `impact-point` air stiffness uses too.
 pub fn linearised_stiffness_nm_per_rad(
     params: &PlantParams,
     theta_rad: f64,
     p1_pa: f64,
     p2_pa: f64,
 ) -> f64 {
-    let c = &params.cylinders;
-    let a = c.chamber_area_m2();
-    let (v1, v2) = c.volumes_m3(theta_rad);
-    let n = match params.air.thermodynamics {
-        hpea_plant::Thermodynamics::Adiabatic => params.air.heat_capacity_ratio,
-        hpea_plant::Thermodynamics::Polytropic { alpha, .. } => alpha,
-    };
-    n * a * a * c.pinion_radius_m * c.pinion_radius_m * (p1_pa / v1 + p2_pa / v2)
+    params
+        .cylinders
+        .rack_and_pinion()
+        .locked_air_stiffness_nm_per_rad(theta_rad, params.air.volume_change_index(), p1_pa, p2_pa)
 }
 
 /// What [`identify_air`] finds.
@@ -773,21 +771,16 @@ pub fn identify_air(
     let mut params = plant_params.clone();
     params.mechanics.payload_mass_kg = 0.0;
     let a = &params.air;
-    let mid = 0.5 * (a.atmospheric_pressure_pa + a.supply_pressure_pa);
+    let mid = a.supply().mid_pressure_pa();
     let plant = Plant::new(&params, theta_rad, mid, mid)?;
     let d2 = contact_distance_m * contact_distance_m;
     let locked = locked_valve_stiffness_nm_per_rad(&plant, 1e-4)? / d2;
     let linear = linearised_stiffness_nm_per_rad(&params, theta_rad, mid, mid) / d2;
-    let air = hpea_impact::params::AirParams {
-        chamber_area_m2: params.cylinders.chamber_area_m2(),
-        pinion_radius_m: params.cylinders.pinion_radius_m,
-        cg1_volume_at_zero_m3: params.cylinders.cg1_volume_at_zero_m3,
-        cg2_volume_at_zero_m3: params.cylinders.cg2_volume_at_zero_m3,
-        supply_pressure_pa: a.supply_pressure_pa,
-        atmospheric_pressure_pa: a.atmospheric_pressure_pa,
-        arm_angle_deg: theta_rad.to_degrees(),
-        ..Default::default()
-    };
+    let air = hpea_impact::params::AirParams::from_hardware(
+        params.cylinders.rack_and_pinion(),
+        a.supply(),
+        theta_rad.to_degrees(),
+    );
     let eq49 = hpea_impact::air::eq49_printed_n_per_m(&air, contact_distance_m);
 
     // Delay: arm locked, both pressure loops regulating; a step in desired torque.

@@ -14,22 +14,23 @@
 //!   force `r_p A_g dP / d_i` at the impact point:
 //!   `K_air = n P_mid A_g^2 r_p^2 (V1 + V2) / (d_i^2 V1 V2)` (eq. 49 times `n r_p/d_i`).
 
+//!
+//! The geometry (eqs. 2, 7) and the locked-air linearisation of eq. 6 are
+//! `hpea_pneumatics`'s, the one description of the pneumatic hardware that the full plant
+//! (`hpea-plant`) and its identification (`hpea-coupled`) use as well.
+
 use crate::params::{AirParams, AirStiffnessModel};
 
 /// Chamber-group volumes at the configured arm angle, eq. 7:
 /// `V1 = V01 + A_g r_p theta`, `V2 = V02 - A_g r_p theta`.
 pub fn chamber_volumes_m3(air: &AirParams) -> (f64, f64) {
-    let theta_rad = air.arm_angle_deg.to_radians();
-    let swept = air.chamber_area_m2 * air.pinion_radius_m * theta_rad;
-    (
-        air.cg1_volume_at_zero_m3 + swept,
-        air.cg2_volume_at_zero_m3 - swept,
-    )
+    air.rack_and_pinion()
+        .volumes_m3(air.arm_angle_deg.to_radians())
 }
 
 /// The mid pressure `P_mid = (P_0 + P_s)/2`, absolute, assumption 1 of section VII.
 pub fn mid_pressure_pa(air: &AirParams) -> f64 {
-    0.5 * (air.atmospheric_pressure_pa + air.supply_pressure_pa)
+    air.supply().mid_pressure_pa()
 }
 
 /// Eq. 49 as printed: `P_mid A_g^2 r_p (V1 + V2) / (d_i V1 V2)`, with `P_mid` absolute.
@@ -39,10 +40,19 @@ pub fn eq49_printed_n_per_m(air: &AirParams, contact_distance_m: f64) -> f64 {
         / (contact_distance_m * v1 * v2)
 }
 
-/// The impact-point-consistent stiffness `n P_mid A_g^2 r_p^2 (V1 + V2) / (d_i^2 V1 V2)`.
+/// The impact-point-consistent stiffness `n P_mid A_g^2 r_p^2 (V1 + V2) / (d_i^2 V1 V2)`:
+/// the locked-air stiffness of [`hpea_pneumatics::RackAndPinion`] with both groups at
+/// `P_mid`, reduced to the contact point.
 pub fn impact_point_n_per_m(air: &AirParams, contact_distance_m: f64) -> f64 {
-    air.polytropic_index * eq49_printed_n_per_m(air, contact_distance_m) * air.pinion_radius_m
-        / contact_distance_m
+    let p_mid = mid_pressure_pa(air);
+    air.rack_and_pinion()
+        .locked_air_stiffness_at_contact_n_per_m(
+            air.arm_angle_deg.to_radians(),
+            air.polytropic_index,
+            p_mid,
+            p_mid,
+            contact_distance_m,
+        )
 }
 
 /// The stiffness the chosen variant gives at `contact_distance_m`.

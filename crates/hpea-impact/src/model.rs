@@ -133,9 +133,10 @@ pub fn pd_gains_from_bandwidth(mass_kg: f64, bandwidth_hz: f64, damping_ratio: f
 /// chamber group at supply and the other at atmosphere).
 pub fn pneumatic_torque_limit_nm(params: &ImpactParams) -> f64 {
     let a = &params.pneumatic.air;
-    params.pneumatic.max_torque_nm.unwrap_or(
-        a.chamber_area_m2 * a.pinion_radius_m * (a.supply_pressure_pa - a.atmospheric_pressure_pa),
-    )
+    params
+        .pneumatic
+        .max_torque_nm
+        .unwrap_or_else(|| a.rack_and_pinion().torque_limit_nm(&a.supply()))
 }
 
 impl ContactPointModel {

@@ -429,6 +429,46 @@ pub struct AirParams {
     pub polytropic_index: f64,
 }
 
+impl AirParams {
+    /// The air of a given pneumatic hardware (geometry and supply, e.g. the full plant's,
+    /// `hpea_plant::CylinderParams::rack_and_pinion`) at `arm_angle_deg`; the other fields
+    /// keep their defaults.
+    pub fn from_hardware(
+        geometry: hpea_pneumatics::RackAndPinion,
+        supply: hpea_pneumatics::Supply,
+        arm_angle_deg: f64,
+    ) -> Self {
+        AirParams {
+            chamber_area_m2: geometry.chamber_area_m2,
+            pinion_radius_m: geometry.pinion_radius_m,
+            cg1_volume_at_zero_m3: geometry.cg1_volume_at_zero_m3,
+            cg2_volume_at_zero_m3: geometry.cg2_volume_at_zero_m3,
+            supply_pressure_pa: supply.supply_pressure_pa,
+            atmospheric_pressure_pa: supply.atmospheric_pressure_pa,
+            arm_angle_deg,
+            ..Default::default()
+        }
+    }
+
+    /// The chamber groups on the rack and pinion these parameters describe.
+    pub fn rack_and_pinion(&self) -> hpea_pneumatics::RackAndPinion {
+        hpea_pneumatics::RackAndPinion {
+            chamber_area_m2: self.chamber_area_m2,
+            pinion_radius_m: self.pinion_radius_m,
+            cg1_volume_at_zero_m3: self.cg1_volume_at_zero_m3,
+            cg2_volume_at_zero_m3: self.cg2_volume_at_zero_m3,
+        }
+    }
+
+    /// The supply these parameters describe.
+    pub fn supply(&self) -> hpea_pneumatics::Supply {
+        hpea_pneumatics::Supply {
+            supply_pressure_pa: self.supply_pressure_pa,
+            atmospheric_pressure_pa: self.atmospheric_pressure_pa,
+        }
+    }
+}
+
 impl Default for AirParams {
     fn default() -> Self {
         AirParams {

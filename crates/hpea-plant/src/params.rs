@@ -104,20 +104,24 @@ impl Default for CylinderParams {
 }
 
 impl CylinderParams {
-    /// `A_g = 4 A_p - 2 A_r` (eq. 2).
+    /// `A_g = 4 A_p - 2 A_r` (eq. 2, [`hpea_pneumatics::chamber_group_area_m2`]).
     pub fn chamber_area_m2(&self) -> f64 {
-        let a_p = std::f64::consts::PI * 0.25 * self.bore_m * self.bore_m;
-        let a_r = std::f64::consts::PI * 0.25 * self.rod_diameter_m * self.rod_diameter_m;
-        4.0 * a_p - 2.0 * a_r
+        hpea_pneumatics::chamber_group_area_m2(self.bore_m, self.rod_diameter_m)
+    }
+
+    /// The chamber groups on the rack and pinion (eqs. 2, 7) that these cylinders make.
+    pub fn rack_and_pinion(&self) -> hpea_pneumatics::RackAndPinion {
+        hpea_pneumatics::RackAndPinion {
+            chamber_area_m2: self.chamber_area_m2(),
+            pinion_radius_m: self.pinion_radius_m,
+            cg1_volume_at_zero_m3: self.cg1_volume_at_zero_m3,
+            cg2_volume_at_zero_m3: self.cg2_volume_at_zero_m3,
+        }
     }
 
     /// Chamber-group volumes at `theta_rad`, eq. 7.
     pub fn volumes_m3(&self, theta_rad: f64) -> (f64, f64) {
-        let swept = self.chamber_area_m2() * self.pinion_radius_m * theta_rad;
-        (
-            self.cg1_volume_at_zero_m3 + swept,
-            self.cg2_volume_at_zero_m3 - swept,
-        )
+        self.rack_and_pinion().volumes_m3(theta_rad)
     }
 
     /// The angle range the stroke allows, centred on 90 deg.
@@ -163,6 +167,27 @@ pub struct AirParams {
     pub heat_capacity_ratio: f64,
     /// Chamber model.
     pub thermodynamics: Thermodynamics,
+}
+
+impl AirParams {
+    /// The supply these parameters describe.
+    pub fn supply(&self) -> hpea_pneumatics::Supply {
+        hpea_pneumatics::Supply {
+            supply_pressure_pa: self.supply_pressure_pa,
+            atmospheric_pressure_pa: self.atmospheric_pressure_pa,
+        }
+    }
+
+    /// The exponent of the volume-change term of the chamber model with shut valves,
+    /// `P' = -n P V'/V`: the heat-capacity ratio `k` for eq. 6 (adiabatic), `alpha` for the
+    /// polytropic compromise. It is the `polytropic_index` of
+    /// [`hpea_pneumatics::RackAndPinion::locked_air_stiffness_nm_per_rad`].
+    pub fn volume_change_index(&self) -> f64 {
+        match self.thermodynamics {
+            Thermodynamics::Adiabatic => self.heat_capacity_ratio,
+            Thermodynamics::Polytropic { alpha, .. } => alpha,
+        }
+    }
 }
 
 impl Default for AirParams {

@@ -104,7 +104,8 @@ pub struct Outputs {
 #[derive(Debug, Clone)]
 pub struct Plant {
     p: PlantParams,
-    area_m2: f64,
+    /// The cylinders' geometry (eqs. 2, 7), computed once.
+    geometry: hpea_pneumatics::RackAndPinion,
     inertia_kg_m2: f64,
     limits_rad: (f64, f64),
     filter_gain: f64,
@@ -126,12 +127,13 @@ impl Plant {
     /// symmetrically about the mid pressure (eqs. 14-16 with the gravity torque).
     pub fn at_rest(params: &PlantParams, theta0_rad: f64) -> Result<Self, PlantError> {
         params.validate()?;
-        let area = params.cylinders.chamber_area_m2();
         let m = &params.mechanics;
         let tau_g = m.payload_distance_m * m.payload_mass_kg * GRAVITY_M_PER_S2 * theta0_rad.sin();
-        let dp = tau_g / (area * params.cylinders.pinion_radius_m);
-        let a = &params.air;
-        let mid = 0.5 * (a.atmospheric_pressure_pa + a.supply_pressure_pa);
+        let dp = params
+            .cylinders
+            .rack_and_pinion()
+            .pressure_difference_pa(tau_g);
+        let mid = params.air.supply().mid_pressure_pa();
         Self::new(params, theta0_rad, mid + 0.5 * dp, mid - 0.5 * dp)
     }
 
@@ -176,7 +178,7 @@ impl Plant {
         });
         let dt = params.integration.dt_s;
         Ok(Plant {
-            area_m2: params.cylinders.chamber_area_m2(),
+            geometry: params.cylinders.rack_and_pinion(),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
             filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
@@ -225,7 +227,7 @@ impl Plant {
 
     /// `A_g` from the cylinder geometry.
     pub fn chamber_area_m2(&self) -> f64 {
-        self.area_m2
+        self.geometry.chamber_area_m2
     }
 
     /// `I_total` with the configured payload.
@@ -365,15 +367,15 @@ impl Plant {
         };
         let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
         let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2);
-        let c = &self.p.cylinders;
-        let (v1, v2) = c.volumes_m3(st.theta_rad);
-        let swept_rate = self.area_m2 * c.pinion_radius_m * st.omega_rad_per_s;
+        let g = &self.geometry;
+        let (v1, v2) = g.volumes_m3(st.theta_rad);
+        let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
         let dp1 = self.pressure_rate(st.p1_pa, v1, swept_rate, in1, out1);
         let dp2 = self.pressure_rate(st.p2_pa, v2, -swept_rate, in2, out2);
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
-        let tau_p = c.pinion_radius_m * self.area_m2 * (st.p1_pa - st.p2_pa);
+        let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
         let tau_m = self
             .motor
             .torque_nm(self.inputs.motor_command_v)

@@ -8,6 +8,7 @@
 //! |---|---|---|
 //! | [`impact`] | `hpea-impact` | the lumped impact models of Rouzbeh et al. 2019, section VII (electric, pneumatic, hybrid), and when a run has settled ([`impact::settle`]) |
 //! | [`contact`] | `hpea-contact` | the cover-and-skull contact law (eqs. 40-41) and the contact pressure ([`contact::pressure`]: Hertz sphere, cylinder, edge) |
+//! | [`pneumatics`] | `hpea-pneumatics` | the pneumatic hardware described once: chamber groups on the rack and pinion (eqs. 2, 7), the supply, the locked-air stiffness (eq. 6 linearised) |
 //! | [`plant`] | `hpea-plant` | the simulated hybrid pneumatic-electric actuator (section IV) |
 //! | [`control`] | `hpea-control` | its controller (sections V-VI) and the experiments of section VIII |
 //! | [`coupled`] | `hpea-coupled` | impacts driven by the full plant and control loop |
@@ -59,6 +60,12 @@ pub mod impact {
 pub mod contact {
     //! The contact law and the contact pressure (`hpea-contact`).
     pub use hpea_contact::*;
+}
+
+pub mod pneumatics {
+    //! The pneumatic hardware, described once (`hpea-pneumatics`): what the lumped air
+    //! stiffness, the plant and the full model's identification share.
+    pub use hpea_pneumatics::*;
 }
 
 pub mod plant {
