@@ -428,7 +428,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
 /// The sweep's plots, into `out`; the names of the files written.
 fn write_plots(spec: &SweepSpec, out: &Path, sim: &dyn Simulator) -> Result<Vec<String>, Failure> {
     hpea_report::plots::sweep_plots(spec, out, sim)
-        .map(|figs| figs.into_iter().map(|(_, file, _, _)| file).collect())
+        .map(|figs| figs.into_iter().map(|f| f.file).collect())
         .map_err(|e| Failure::output(e.to_string()))
 }
 

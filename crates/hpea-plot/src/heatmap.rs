@@ -795,6 +795,17 @@ pub fn plot_heatmaps(maps: &[Heatmap], title: &str, path: &Path) -> Result<(), P
     )
 }
 
+/// Draws the heat-map figure of [`plot_heatmaps`] as an SVG document in memory: the same
+/// bytes [`plot_heatmaps`] writes to a `.svg` path, for callers that embed the figure (the
+/// report) instead of reading a file back. Inputs are validated as for [`plot_heatmaps`].
+pub fn render_heatmaps_svg(maps: &[Heatmap], title: &str) -> Result<String, PlotError> {
+    let fig = prepare_figure(maps)?;
+    let size = heatmap_figure_size(maps);
+    check_heatmap_size(&fig, size)?;
+    ensure_font()?;
+    crate::svg_string(size, |root| draw_heatmaps(root, &fig, title))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

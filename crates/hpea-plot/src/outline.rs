@@ -515,6 +515,23 @@ pub fn plot_outlines(
     )
 }
 
+/// Draws the top view of [`plot_outlines`] as an SVG document in memory: the same bytes
+/// [`plot_outlines`] writes to a `.svg` path. Inputs are validated as for
+/// [`plot_outlines`].
+pub fn render_outlines_svg(
+    shapes: &[Outline],
+    markers: &[Marker],
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+) -> Result<String, PlotError> {
+    let scene = prepare(shapes, markers)?;
+    let size = default_size(&scene);
+    check_size(&scene, size)?;
+    let labels = (title, x_label, y_label);
+    crate::svg_string(size, |root| draw_outlines(root, &scene, labels))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -66,11 +66,6 @@ pub struct Written {
     pub files: Vec<PathBuf>,
 }
 
-fn read_svg(path: &Path) -> Result<String, ReportError> {
-    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
-    Ok(inline_svg(text))
-}
-
 /// Inline SVG: drop an XML declaration if the writer put one.
 fn inline_svg(text: String) -> String {
     match text.find("<svg") {
@@ -132,13 +127,13 @@ pub fn write_report(
     let (spec, sweep) = compute::sweep(scenario, out_dir)?;
     files.push(out_dir.join("results.csv"));
     let sweep_figs = plots::sweep_plots(&spec, out_dir, &hpea_impact::Lumped::default())?;
-    for (id, file, title, caption) in sweep_figs {
-        svgs.push(read_svg(&out_dir.join(&file))?);
+    for f in sweep_figs {
+        svgs.push(inline_svg(f.svg));
         figures.push(model::Figure {
-            id,
-            title,
-            file,
-            caption,
+            id: f.id,
+            title: f.title,
+            file: f.file,
+            caption: f.caption,
         });
     }
 
@@ -148,8 +143,8 @@ pub fn write_report(
         let rows = compute::tracking(scenario)?;
         for (kind, results) in &rows {
             let file = format!("tracking_{}.svg", kind.name());
-            plots::tracking_plot(*kind, results, &out_dir.join(&file))?;
-            svgs.push(read_svg(&out_dir.join(&file))?);
+            let svg = plots::tracking_plot(*kind, results, &out_dir.join(&file))?;
+            svgs.push(inline_svg(svg));
             figures.push(model::Figure {
                 id: format!("fig-track-{}", kind.name()),
                 title: format!("Tracking {}", kind.name()),

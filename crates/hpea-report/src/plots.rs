@@ -12,6 +12,30 @@ use hpea_sweep::{PointResult, SweepSpec};
 
 use crate::ReportError;
 
+/// One figure of [`sweep_plots`]: where it was written, what it shows, and the SVG itself
+/// (the bytes of the file), so that the report embeds it without reading the file back.
+#[derive(Debug, Clone)]
+pub struct SweepFigure {
+    /// The figure's id in the report (`fig-...`).
+    pub id: String,
+    /// The file name under the output directory.
+    pub file: String,
+    /// The figure's title.
+    pub title: String,
+    /// The caption: what is drawn, with units.
+    pub caption: String,
+    /// The SVG document written to `file`.
+    pub svg: String,
+}
+
+/// Writes `svg` to `path`.
+fn write_svg(path: &Path, svg: &str) -> Result<(), ReportError> {
+    std::fs::write(path, svg).map_err(|e| ReportError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 fn plot_err(p: &Path, e: hpea_plot::PlotError) -> ReportError {
     ReportError::Io {
         path: p.display().to_string(),
@@ -77,7 +101,7 @@ pub fn sweep_plots(
     spec: &SweepSpec,
     out: &Path,
     sim: &dyn hpea_sweep::Simulator,
-) -> Result<Vec<(String, String, String, String)>, ReportError> {
+) -> Result<Vec<SweepFigure>, ReportError> {
     let path = out.join("results.csv");
     let mut reader = csv::Reader::from_path(&path).map_err(|e| ReportError::Io {
         path: path.display().to_string(),
@@ -165,17 +189,16 @@ pub fn sweep_plots(
     }
     let mut written = Vec::new();
     let p = out.join("peak_force.svg");
-    hpea_plot::plot_heatmaps(
-        &maps,
-        "Peak impact force over speed and contact distance",
-        &p,
-    )
-    .map_err(|e| plot_err(&p, e))?;
-    written.push((
+    let svg =
+        hpea_plot::render_heatmaps_svg(&maps, "Peak impact force over speed and contact distance")
+            .map_err(|e| plot_err(&p, e))?;
+    write_svg(&p, &svg)?;
+    written.push(figure(
         "fig-heatmap".to_string(),
         "peak_force.svg".to_string(),
         "Peak force over speed and contact distance".to_string(),
         "Largest simulated peak force [N] over the payloads and body regions of the sweep, per actuator, against approach speed [m/s] and contact distance [m]; the black line is the smallest ISO/TS 15066 force limit that applies (drawn on cell edges).".to_string(),
+        svg,
     ));
     if dists.len() > 1 {
         let p = out.join("max_passing_speed.svg");
@@ -184,17 +207,18 @@ pub fn sweep_plots(
             x_label: "contact distance [m]".into(),
             lines,
         };
-        hpea_plot::plot_lines(
+        let svg = hpea_plot::render_svg(
             &[panel],
             "Fastest speed on the grid that passes at every slower speed",
-            &p,
         )
         .map_err(|e| plot_err(&p, e))?;
-        written.push((
+        write_svg(&p, &svg)?;
+        written.push(figure(
             "fig-grid-speed".to_string(),
             "max_passing_speed.svg".to_string(),
             "Passing speeds on the sweep grid".to_string(),
             "For each contact distance [m], the fastest grid speed [m/s] up to which every point of the sweep passes, per actuator (0: none passes).".to_string(),
+            svg,
         ));
         // The largest permissible speed along the arm (scan, then bisection), beside the
         // ISO/TS 15066 Annex A speed (the region's spring alone), for the
@@ -273,17 +297,17 @@ pub fn sweep_plots(
                 x_label: "contact distance [m]".into(),
                 lines: curves,
             };
-            hpea_plot::plot_lines(
+            let svg = hpea_plot::render_svg(
                 &[panel],
                 &format!(
                     "Largest permissible speed along the arm ({}, {})",
                     first.body_region,
                     first.contact_type()
                 ),
-                &p,
             )
             .map_err(|e| plot_err(&p, e))?;
-            written.push((
+            write_svg(&p, &svg)?;
+            written.push(figure(
                 "fig-speed".to_string(),
                 "max_speed_along_arm.svg".to_string(),
                 "Largest permissible speed along the arm".to_string(),
@@ -294,18 +318,31 @@ pub fn sweep_plots(
                     first.contact_type(),
                     spec.payloads_kg[0]
                 ),
+                svg,
             ));
         }
     }
     Ok(written)
 }
 
-/// Angle and error of tracking runs (Figs. 9-13 style).
+/// A [`SweepFigure`] from its parts, in the order the report lists them.
+fn figure(id: String, file: String, title: String, caption: String, svg: String) -> SweepFigure {
+    SweepFigure {
+        id,
+        file,
+        title,
+        caption,
+        svg,
+    }
+}
+
+/// Angle and error of tracking runs (Figs. 9-13 style), written to `path`; the SVG
+/// document written is returned.
 pub fn tracking_plot(
     kind: hpea_control::trajectory::TrajectoryKind,
     results: &[hpea_control::TrackingResult],
     path: &Path,
-) -> Result<(), ReportError> {
+) -> Result<String, ReportError> {
     let mut angle = Vec::new();
     let mut error = Vec::new();
     for r in results {
@@ -361,6 +398,8 @@ pub fn tracking_plot(
             lines: error,
         },
     ];
-    hpea_plot::plot_lines(&panels, &format!("Tracking {}", kind.name()), path)
-        .map_err(|e| plot_err(path, e))
+    let svg = hpea_plot::render_svg(&panels, &format!("Tracking {}", kind.name()))
+        .map_err(|e| plot_err(path, e))?;
+    write_svg(path, &svg)?;
+    Ok(svg)
 }
