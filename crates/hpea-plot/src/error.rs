@@ -87,12 +87,13 @@ pub enum PlotError {
     #[error("drawing failed: {0}")]
     Draw(String),
     /// Writing the output file failed.
-    #[error("could not write '{}': {message}", path.display())]
+    #[error("could not write '{}': {source}", path.display())]
     Write {
         /// The output path.
         path: PathBuf,
         /// What went wrong.
-        message: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 

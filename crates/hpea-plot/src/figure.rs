@@ -79,22 +79,24 @@ pub(crate) fn write_figure(
     draw_svg: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
     render_rgb: impl FnOnce() -> Result<Vec<u8>, PlotError>,
 ) -> Result<(), PlotError> {
-    let write_err = |message: String| PlotError::Write {
+    let write_err = |source: Box<dyn std::error::Error + Send + Sync>| PlotError::Write {
         path: path.to_path_buf(),
-        message,
+        source,
     };
     match format {
         Format::Svg => {
             let svg = svg_string(size, draw_svg)?;
-            std::fs::write(path, svg).map_err(|e| write_err(e.to_string()))
+            std::fs::write(path, svg).map_err(|e| write_err(e.into()))
         }
         Format::Png => {
             let rgb = render_rgb()?;
             let mut backend = BitMapBackend::new(path, size);
             backend
                 .blit_bitmap((0, 0), size, &rgb)
-                .map_err(|e| write_err(e.to_string()))?;
-            backend.present().map_err(|e| write_err(e.to_string()))
+                .map_err(|e| write_err(e.to_string().into()))?;
+            backend
+                .present()
+                .map_err(|e| write_err(e.to_string().into()))
         }
     }
 }

@@ -318,7 +318,7 @@ pub fn sweep(scenario: &Scenario, dir: &Path) -> Result<(SweepSpec, SweepPart), 
         hpea_sweep::SweepError::InvalidParameter(_) => ReportError::Input(e.to_string()),
         other => ReportError::Io {
             path: dir.display().to_string(),
-            message: other.to_string(),
+            source: Box::new(other),
         },
     })?;
     let groups = s

@@ -33,22 +33,23 @@ pub enum ReportError {
     #[error("{0}")]
     Input(String),
     /// A file could not be written.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (an `std::io::Error`, a CSV error, a figure that cannot be drawn).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A bug.
     #[error("internal error: {0}")]
     Internal(String),
 }
 
-fn io(path: &Path, e: impl std::fmt::Display) -> ReportError {
+fn io(path: &Path, e: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> ReportError {
     ReportError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: e.into(),
     }
 }
 
@@ -299,13 +300,14 @@ pub fn write_pdf(out_dir: &Path) -> Result<Option<PathBuf>, ReportError> {
     if !status.status.success() || !pdf.is_file() {
         return Err(ReportError::Io {
             path: pdf.display().to_string(),
-            message: format!(
+            source: format!(
                 "Chromium did not print the PDF: {}",
                 String::from_utf8_lossy(&status.stderr)
                     .lines()
                     .last()
                     .unwrap_or("")
-            ),
+            )
+            .into(),
         });
     }
     Ok(Some(pdf))

@@ -32,14 +32,14 @@ pub struct SweepFigure {
 fn write_svg(path: &Path, svg: &str) -> Result<(), ReportError> {
     std::fs::write(path, svg).map_err(|e| ReportError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: e.into(),
     })
 }
 
 fn plot_err(p: &Path, e: hpea_plot::PlotError) -> ReportError {
     ReportError::Io {
         path: p.display().to_string(),
-        message: format!("cannot plot: {e}"),
+        source: format!("cannot plot: {e}").into(),
     }
 }
 
@@ -105,14 +105,14 @@ pub fn sweep_plots(
     let path = out.join("results.csv");
     let mut reader = csv::Reader::from_path(&path).map_err(|e| ReportError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: e.into(),
     })?;
     // (actuator, distance bits, speed bits) -> (max peak, min limit, all pass)
     let mut grid: BTreeMap<(String, u64, u64), (f64, f64, bool)> = BTreeMap::new();
     for row in reader.deserialize::<PointResult>() {
         let r = row.map_err(|e| ReportError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source: e.into(),
         })?;
         let e = grid
             .entry((

@@ -97,8 +97,8 @@ pub enum ScenarioError {
     #[error("ISO/TS 15066 check: {0}")]
     Iso(#[from] IsoError),
     /// The pressure check could not be made (e.g. a non-finite force on the contact surface).
-    #[error("{0}")]
-    Pressure(String),
+    #[error(transparent)]
+    Pressure(hpea_iso15066::IsoError),
     /// `[check] limits` names no built-in set and no valid limit-set file.
     #[error("scenario {origin}: check.limits: {source}")]
     Limits {

@@ -78,12 +78,13 @@ pub enum SweepError {
     #[error(transparent)]
     Impact(hpea_impact::ImpactError),
     /// Reading or writing files.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (an `std::io::Error`, a CSV or JSON error).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
@@ -489,7 +490,7 @@ pub fn assess_pressure(
     region: BodyRegion,
     contact_type: ContactType,
     peak_force_n: f64,
-) -> Result<PressureAssessment, String> {
+) -> Result<PressureAssessment, hpea_iso15066::IsoError> {
     let mut out = PressureAssessment {
         pressure: None,
         limit_pa: limits.pressure_limit_pa(region, contact_type),
@@ -497,15 +498,10 @@ pub fn assess_pressure(
         verdict: None,
         note: Some(PRESSURE_NOT_ASSESSED.into()),
     };
-    let Some(p) = surface
-        .pressure(peak_force_n, measure)
-        .map_err(|e| e.to_string())?
-    else {
+    let Some(p) = surface.pressure(peak_force_n, measure)? else {
         return Ok(out);
     };
-    let check = limits
-        .check_peak_pressure(region, contact_type, p.reported_pa, None)
-        .map_err(|e| e.to_string())?;
+    let check = limits.check_peak_pressure(region, contact_type, p.reported_pa, None)?;
     let mut verdict = check.verdict();
     out.note = None;
     if verdict == Outcome::Fail {
@@ -599,7 +595,7 @@ pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &dyn Simulator) -> P
     ) {
         Ok(p) => p,
         Err(e) => {
-            row.note = e;
+            row.note = e.to_string();
             return row;
         }
     };
@@ -787,10 +783,13 @@ impl Summary {
     }
 }
 
-pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> SweepError {
+pub(crate) fn io_err(
+    path: &Path,
+    e: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+) -> SweepError {
     SweepError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: e.into(),
     }
 }
 
@@ -1710,6 +1709,22 @@ pub fn max_speed(
 
 #[cfg(test)]
 mod tests {
+    /// An I/O failure keeps the `std::io::Error` as its source (issue 11: no strings in
+    /// place of the error), with the path and the error's text in the message.
+    #[test]
+    fn an_io_error_keeps_its_source() {
+        let e = super::io_err(
+            std::path::Path::new("out/results.csv"),
+            std::io::Error::from(std::io::ErrorKind::PermissionDenied),
+        );
+        let source = std::error::Error::source(&e).expect("the io::Error is the source");
+        let io = source
+            .downcast_ref::<std::io::Error>()
+            .expect("an std::io::Error");
+        assert_eq!(io.kind(), std::io::ErrorKind::PermissionDenied);
+        assert!(e.to_string().starts_with("out/results.csv: "), "{e}");
+    }
+
     use super::*;
     use hpea_impact::ImpactResult;
     use hpea_iso15066::worst;

@@ -53,12 +53,12 @@ impl CsvSink {
         let hashing = self
             .writer
             .into_inner()
-            .map_err(|e| io_err(&path, e.error()))?;
+            .map_err(|e| io_err(&path, e.into_error()))?;
         let sha = hashing.hex();
         hashing
             .inner
             .into_inner()
-            .map_err(|e| io_err(&path, e.error()))?
+            .map_err(|e| io_err(&path, e.into_error()))?
             .sync_all()
             .map_err(|e| io_err(&path, e))?;
         Ok(sha)

@@ -5,9 +5,7 @@
 //! run identifies the valve models first (about a second), so the number of full runs is
 //! kept small and their outputs are reused within a test.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------

@@ -4,13 +4,11 @@
 //! writes `hpea-out/` into the working directory), so tests can run in parallel and leave
 //! nothing behind in the workspace.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------
-// Helpers (the shared ones are in tests/common/mod.rs)
+// Helpers (the shared ones are in tests/cli/common/mod.rs)
 // ---------------------------------------------------------------------------------------
 
 /// `hpea impact --format json <args>`, parsed; the run must succeed.

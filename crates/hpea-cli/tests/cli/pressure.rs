@@ -2,9 +2,7 @@
 //! `[contact_surface]` on `hpea impact`, `hpea sweep` and `hpea max-speed`, and the
 //! "force only" label where no contact surface is given.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 fn impact_json(sb: &Sandbox, extra: &[&str]) -> Value {

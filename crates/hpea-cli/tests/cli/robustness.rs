@@ -1,11 +1,9 @@
 //! Output that cannot be written, inputs too large to read, and the wording of bad-input
 //! messages (issue 9, item 7).
 
-mod common;
-
 use std::process::{Command, Stdio};
 
-use common::*;
+use crate::common::*;
 
 /// Runs `hpea args` in `sb` with stdout on `/dev/full` (every write fails with ENOSPC).
 /// `None` where the system has no `/dev/full`.

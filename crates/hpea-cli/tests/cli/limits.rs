@@ -2,9 +2,7 @@
 //! used, a custom set changes the verdict, and a bad limit file is bad input (exit status 2,
 //! the field named, nothing on stdout).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 /// The example limit set shipped in `scenarios/limits/`: ISO/TS 15066:2016 with the chest's

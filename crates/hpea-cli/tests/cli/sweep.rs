@@ -4,12 +4,10 @@
 //! parallel and leave nothing behind in the workspace. The sweeps are small (tens of points
 //! of the lumped model) so the whole file runs in a few seconds.
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------

@@ -1,9 +1,7 @@
-//! Helpers shared by the integration tests of the `hpea` binary (`tests/*.rs`).
+//! Helpers shared by the end-to-end tests of the `hpea` binary (`tests/cli/*.rs`).
 //!
-//! Each test file is a crate of its own that includes this module with `mod common;`, and
-//! not every file uses every helper.
-
-#![allow(dead_code)]
+//! Every topic module of the one test binary (`tests/cli/main.rs`) uses them with
+//! `use crate::common::*;`.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

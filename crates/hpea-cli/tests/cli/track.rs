@@ -9,13 +9,11 @@
 //! with `--valve-models`. The runs that must identify on the fly (the determinism check and
 //! the explicit-switching plant) say so.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 // ---------------------------------------------------------------------------------------

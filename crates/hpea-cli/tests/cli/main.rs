@@ -1,0 +1,15 @@
+//! The end-to-end tests of the `hpea` binary, in one test binary (one link, one run):
+//! every module is a topic, and every test runs the binary in a fresh temporary directory
+//! of its own (`common::Sandbox`), so tests run in parallel and leave nothing behind.
+//!
+//! Run one topic with `cargo test -p hpea-cli --test cli sweep::`.
+
+mod common;
+
+mod full_impact;
+mod impact;
+mod limits;
+mod pressure;
+mod robustness;
+mod sweep;
+mod track;
