@@ -64,6 +64,7 @@ mod assess;
 mod check;
 mod error;
 mod limits;
+mod pressure_assess;
 mod region;
 mod table;
 
@@ -73,6 +74,9 @@ pub use check::{
 };
 pub use error::IsoError;
 pub use limits::{bounds, serialize_limit_set_id, LimitSet, LimitSetId};
+pub use pressure_assess::{
+    assess_pressure, verdict_label, PressureAssessment, PRESSURE_NOT_ASSESSED,
+};
 pub use region::{BodyRegion, ContactType};
 pub use table::{
     force_limit_n, pressure_limit_for_spot_pa, pressure_limit_pa, provenance, region_data,
