@@ -741,9 +741,9 @@ fn write_report(scenario: &Scenario, out: &Path, pdf: bool) -> Result<ExitCode, 
     let operating_errors = r
         .summary
         .iter()
-        .map(|row| &row.verdict)
-        .chain(r.impacts.iter().map(|row| &row.verdict))
-        .filter(|v| Outcome::from_name(v).unwrap_or(Outcome::Error) == Outcome::Error)
+        .map(|row| row.verdict)
+        .chain(r.impacts.iter().map(|row| row.verdict))
+        .filter(|&v| v == Outcome::Error)
         .count();
     if r.sweep.error_points > 0 || operating_errors > 0 {
         eprintln!(

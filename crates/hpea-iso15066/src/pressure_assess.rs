@@ -105,4 +105,3 @@ pub fn verdict_label(verdict: Outcome, points: u64, pressure_not_assessed: u64) 
         )
     }
 }
-

@@ -169,7 +169,7 @@ pub fn impacts(scenario: &Scenario) -> Result<Vec<(ImpactResult, ImpactRow)>, Re
         .collect::<Vec<_>>()
         .join("; ");
         let row = ImpactRow {
-            actuator: a.name().into(),
+            actuator: r.actuator,
             speed_m_per_s: r.speed_m_per_s,
             contact_distance_m: r.contact_distance_m,
             observed_s: r.observed_s,
@@ -184,9 +184,9 @@ pub fn impacts(scenario: &Scenario) -> Result<Vec<(ImpactResult, ImpactRow)>, Re
             contact_lost: r.contact_lost,
             final_force_n: r.final_force_n,
             air_stiffness_n_per_m: r.air_stiffness_n_per_m,
-            verdict: verdict.as_str().into(),
+            verdict,
             peak_pressure_pa: pressure.checked_pa(),
-            pressure_verdict: pressure.verdict.map(|v| v.as_str().into()),
+            pressure_verdict: pressure.verdict,
             note,
         };
         out.push((w, row));
@@ -229,9 +229,9 @@ pub fn summary(
             )
             .map_err(|e| ReportError::Input(e.to_string()))?;
             rows.push(SummaryRow {
-                actuator: a.name().into(),
-                body_region: region.as_str().into(),
-                contact_type: cp.contact_type().as_str().into(),
+                actuator: a,
+                body_region: region,
+                contact_type: cp.contact_type(),
                 speed_m_per_s: p.simulation.speed_m_per_s,
                 contact_distance_m: p.simulation.contact_distance_m,
                 peak_force_n: row.peak_force_n,
@@ -240,8 +240,8 @@ pub fn summary(
                 peak_pressure_pa: row.peak_pressure_pa,
                 pressure_limit_pa: row.pressure_limit_pa,
                 pressure_margin_pa: row.pressure_margin_pa,
-                pressure_verdict: row.pressure_verdict.map(|v| v.as_str().into()),
-                verdict: row.verdict.as_str().into(),
+                pressure_verdict: row.pressure_verdict,
+                verdict: row.verdict,
                 note: row.note,
                 max_speed_m_per_s: m.max_speed_m_per_s,
                 annex_a_max_speed_m_per_s: m.annex_a_max_speed_m_per_s,
@@ -325,10 +325,12 @@ pub fn sweep(scenario: &Scenario, dir: &Path) -> Result<(SweepSpec, SweepPart), 
         .groups
         .iter()
         .map(|(k, g)| {
-            let (a, r) = k.split_once('/').unwrap_or((k.as_str(), ""));
-            SweepGroup {
-                actuator: a.into(),
-                body_region: r.into(),
+            // Summary groups are keyed `actuator/body-region` by the sweep (hpea-sweep).
+            let bad_key = || ReportError::Internal(format!("sweep group key `{k}`"));
+            let (a, r) = k.split_once('/').ok_or_else(bad_key)?;
+            Ok(SweepGroup {
+                actuator: a.parse().map_err(|_| bad_key())?,
+                body_region: r.parse().map_err(|_| bad_key())?,
                 points: g.points,
                 pass: g.pass,
                 fail: g.fail,
@@ -337,9 +339,9 @@ pub fn sweep(scenario: &Scenario, dir: &Path) -> Result<(SweepSpec, SweepPart), 
                 error: g.error,
                 max_peak_force_n: g.max_peak_force_n,
                 min_margin_n: g.min_margin_n,
-            }
+            })
         })
-        .collect();
+        .collect::<Result<Vec<_>, ReportError>>()?;
     let mut distances: Vec<f64> = spec
         .contact_points
         .iter()
@@ -352,7 +354,7 @@ pub fn sweep(scenario: &Scenario, dir: &Path) -> Result<(SweepSpec, SweepPart), 
         contact_distances_m: distances,
         payloads_kg: spec.payloads_kg.clone(),
         groups,
-        verdict: s.overall_verdict.as_str().into(),
+        verdict: s.overall_verdict,
         error_points: s.error_points(),
         pressure_not_assessed_points: s.pressure_not_assessed_points,
         results_csv: "results.csv".into(),

@@ -117,12 +117,12 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
         let _ = write!(
             o,
             "<tr data-actuator=\"{}\" data-body-region=\"{}\" data-verdict=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"v\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"small\">{}</td></tr>",
-            esc(&r.actuator),
-            esc(&r.body_region),
-            esc(&r.verdict),
-            esc(&r.actuator),
-            esc(&r.body_region),
-            esc(&r.contact_type),
+            esc(r.actuator.name()),
+            esc(r.body_region.as_str()),
+            esc(r.verdict.as_str()),
+            esc(r.actuator.name()),
+            esc(r.body_region.as_str()),
+            esc(r.contact_type.as_str()),
             r.speed_m_per_s,
             r.contact_distance_m,
             num(r.peak_force_n, 2),
@@ -130,7 +130,7 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
             num(r.force_margin_n, 2),
             num(r.peak_pressure_pa.map(|p| p / 1e4), 1),
             num(r.pressure_limit_pa.map(|p| p / 1e4), 0),
-            verdict(&r.verdict),
+            verdict(r.verdict.as_str()),
             num(r.max_speed_m_per_s, 3),
             num(r.annex_a_max_speed_m_per_s, 3),
             num(r.two_body_with_cover_max_speed_m_per_s, 3),
@@ -145,7 +145,7 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
         let _ = write!(
             o,
             "<tr><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.2}</td><td class=\"n\">{:.1}</td><td class=\"n\">{:.2}</td><td class=\"n\">{:.3}</td><td>{}</td><td class=\"n\">{:.2}</td><td class=\"n\">{}</td><td>{}</td><td class=\"small\">{}</td></tr>",
-            esc(&r.actuator),
+            esc(r.actuator.name()),
             r.speed_m_per_s,
             r.contact_distance_m,
             r.window_s,
@@ -156,7 +156,7 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
             if r.contact_lost { "yes" } else { "no" },
             r.final_force_n,
             num(r.air_stiffness_n_per_m, 1),
-            verdict(&r.verdict),
+            verdict(r.verdict.as_str()),
             esc(&r.note)
         );
     }
@@ -179,8 +179,8 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
         let _ = write!(
             o,
             "<tr><td>{}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>",
-            esc(&g.actuator),
-            esc(&g.body_region),
+            esc(g.actuator.name()),
+            esc(g.body_region.as_str()),
             g.points,
             g.pass,
             g.fail,

@@ -171,17 +171,15 @@ pub fn write_report(
     progress("validation cases");
     let validation = compute::validation()?;
 
-    // One rule for every verdict the report shows: the worst (`hpea_iso15066::worst`). A row
-    // whose verdict string is not one of the five names counts as ERROR.
-    let typed = |v: &str| Outcome::from_name(v).unwrap_or(Outcome::Error);
+    // One rule for every verdict the report shows: the worst (`hpea_iso15066::worst`).
     let operating = worst(
         summary
             .iter()
-            .map(|r| typed(&r.verdict))
-            .chain(impacts.iter().map(|(_, r)| typed(&r.verdict))),
+            .map(|r| r.verdict)
+            .chain(impacts.iter().map(|(_, r)| r.verdict)),
     )
     .unwrap_or(Outcome::Inconclusive);
-    let design_space = typed(&sweep.verdict);
+    let design_space = sweep.verdict;
     let mut overall = operating.worse(design_space);
     if validation.failed > 0 {
         // A failing validation case means the models cannot be trusted: never a PASS.

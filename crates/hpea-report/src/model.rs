@@ -2,6 +2,8 @@
 //! in the field names (SI); verdicts are `PASS`, `FAIL`, `NOT-PERMISSIBLE`, `INCONCLUSIVE`
 //! or `ERROR`. The JSON Schema of this structure is [`crate::schema`].
 
+use hpea_impact::Actuator;
+use hpea_iso15066::{BodyRegion, ContactType, Outcome};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -95,11 +97,14 @@ pub struct LimitSetPart {
 #[serde(deny_unknown_fields)]
 pub struct SummaryRow {
     /// Actuator.
-    pub actuator: String,
+    #[schemars(with = "String")]
+    pub actuator: Actuator,
     /// Body region.
-    pub body_region: String,
+    #[schemars(with = "String")]
+    pub body_region: BodyRegion,
     /// quasi-static (constrained) or transient (free).
-    pub contact_type: String,
+    #[schemars(with = "String")]
+    pub contact_type: ContactType,
     /// Approach speed.
     pub speed_m_per_s: f64,
     /// Contact distance.
@@ -117,9 +122,11 @@ pub struct SummaryRow {
     /// Pressure margin.
     pub pressure_margin_pa: Option<f64>,
     /// The pressure check alone (None: not assessed, no contact surface).
-    pub pressure_verdict: Option<String>,
+    #[schemars(with = "Option<String>")]
+    pub pressure_verdict: Option<Outcome>,
     /// Outcome.
-    pub verdict: String,
+    #[schemars(with = "String")]
+    pub verdict: Outcome,
     /// Why not PASS.
     pub note: String,
     /// Largest permissible speed: every speed from the search start up to it passes in the
@@ -141,7 +148,8 @@ pub struct SummaryRow {
 #[serde(deny_unknown_fields)]
 pub struct ImpactRow {
     /// Actuator.
-    pub actuator: String,
+    #[schemars(with = "String")]
+    pub actuator: Actuator,
     /// Approach speed.
     pub speed_m_per_s: f64,
     /// Contact distance.
@@ -173,11 +181,13 @@ pub struct ImpactRow {
     pub air_stiffness_n_per_m: Option<f64>,
     /// The ISO check's verdict for the scenario's region and contact type (force, and
     /// pressure where a contact surface is given).
-    pub verdict: String,
+    #[schemars(with = "String")]
+    pub verdict: Outcome,
     /// The pressure checked (None: not assessed).
     pub peak_pressure_pa: Option<f64>,
     /// The pressure check alone (None: not assessed, no contact surface).
-    pub pressure_verdict: Option<String>,
+    #[schemars(with = "Option<String>")]
+    pub pressure_verdict: Option<Outcome>,
     /// Why not PASS.
     pub note: String,
 }
@@ -197,7 +207,8 @@ pub struct SweepPart {
     /// Per actuator and region.
     pub groups: Vec<SweepGroup>,
     /// The worst verdict of all points.
-    pub verdict: String,
+    #[schemars(with = "String")]
+    pub verdict: Outcome,
     /// Points whose evaluation failed (ERROR).
     pub error_points: u64,
     /// Points whose pressure was not assessed (no contact surface).
@@ -211,9 +222,11 @@ pub struct SweepPart {
 #[serde(deny_unknown_fields)]
 pub struct SweepGroup {
     /// Actuator.
-    pub actuator: String,
+    #[schemars(with = "String")]
+    pub actuator: Actuator,
     /// Body region.
-    pub body_region: String,
+    #[schemars(with = "String")]
+    pub body_region: BodyRegion,
     /// Points.
     pub points: u64,
     /// PASS points.

@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use hpea_iso15066::Outcome;
 use hpea_scenario::Scenario;
 
 /// A directory `name` (not yet created) inside a fresh temporary directory, which is removed
@@ -212,7 +213,7 @@ fn rendered_report_agrees_with_report_json_and_draws_every_figure() {
 fn a_failing_scenario_says_fail_in_red_and_in_words() {
     let (_tmp, dir, report) = write(&failing_scenario(), "fail");
     assert_eq!(report.overall_verdict, "FAIL");
-    assert!(report.summary.iter().any(|r| r.verdict == "FAIL"));
+    assert!(report.summary.iter().any(|r| r.verdict == Outcome::Fail));
     let j = json(&dir.join("report.json"));
     assert_eq!(j["overall_verdict"], "FAIL");
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
@@ -257,14 +258,14 @@ fn without_a_contact_surface_the_report_says_force_only_and_with_one_uses_the_pr
     assert_eq!(r.overall_verdict, "FAIL");
     let row = &r.summary[0];
     assert!(row.force_margin_n.unwrap() > 0.0, "{row:?}");
-    assert_eq!(row.pressure_verdict.as_deref(), Some("FAIL"));
+    assert_eq!(row.pressure_verdict, Some(Outcome::Fail));
     let spec = hpea_report::compute::sweep_spec(&s).unwrap();
     let point = hpea_sweep::evaluate(&spec, &spec.point(0), &hpea_impact::Lumped::default());
     assert_eq!(point.peak_pressure_pa, row.peak_pressure_pa);
     assert!(r
         .impacts
         .iter()
-        .all(|i| i.pressure_verdict.as_deref() == Some("FAIL")));
+        .all(|i| i.pressure_verdict == Some(Outcome::Fail)));
     assert!(r.assumptions.iter().any(|a| a.contains("Hertz")));
     let _ = std::fs::remove_dir_all(&dir);
 }

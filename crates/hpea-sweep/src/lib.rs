@@ -37,11 +37,13 @@ use std::sync::Arc;
 pub use hpea_contact::{ContactPressure, ContactSurface, HertzMaterial, PressureMeasure};
 // The pressure policy lives with the typed verdict (hpea-iso15066); re-exported here, where
 // sweeps and the scenario's assessment have always found it.
-pub use hpea_iso15066::{assess_pressure, verdict_label, PressureAssessment, PRESSURE_NOT_ASSESSED};
 use hpea_impact::{Actuator, ContactPointModel, ImpactParams};
 pub use hpea_impact::{Lumped, SimulationError, Simulator};
 use hpea_iso15066::{
     annex_a, assess_force, BodyRegion, ContactType, LimitSet, LimitSetId, Outcome,
+};
+pub use hpea_iso15066::{
+    assess_pressure, verdict_label, PressureAssessment, PRESSURE_NOT_ASSESSED,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -1456,11 +1458,11 @@ fn merge_into(readers: &mut [ShardRows], dir: &Path) -> Result<(Summary, String)
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MaxSpeed {
     /// Actuator.
-    pub actuator: String,
+    pub actuator: Actuator,
     /// Body region.
-    pub body_region: String,
+    pub body_region: BodyRegion,
     /// quasi-static or transient.
-    pub contact_type: String,
+    pub contact_type: ContactType,
     /// Lever arm.
     pub contact_distance_m: f64,
     /// Payload.
@@ -1561,9 +1563,9 @@ pub fn max_speed(
         _ => None,
     };
     let mut out = MaxSpeed {
-        actuator: actuator.name().into(),
-        body_region: c.body_region.as_str().into(),
-        contact_type: ct.as_str().into(),
+        actuator,
+        body_region: c.body_region,
+        contact_type: ct,
         contact_distance_m: c.contact_distance_m,
         payload_kg,
         max_speed_m_per_s: None,
