@@ -672,6 +672,10 @@ impl Simulator for FullModel {
 /// valves shut, the arm is moved by `delta_rad` (kinematically, over 10 ms so the
 /// compression is adiabatic as eq. 6 says) and the pneumatic torque change is measured:
 /// `K = -d tau_p / d theta`.
+///
+/// The torques are those of the chamber pressures in the plant's state (eq. 2). A plant
+/// step updates the pressures with the speed at the start of the step, so the step after
+/// the motion is stopped completes the compression of the last step of the motion.
 pub fn locked_valve_stiffness_nm_per_rad(
     plant: &Plant,
     delta_rad: f64,
@@ -682,18 +686,20 @@ pub fn locked_valve_stiffness_nm_per_rad(
     let duration = 0.01;
     let n = (duration / dt).round() as usize;
     let omega = delta_rad / (n as f64 * dt);
+    let geometry = p.params().cylinders.rack_and_pinion();
+    let torque_nm = |p: &Plant| geometry.torque_nm(p.state().p1_pa, p.state().p2_pa);
     p.set_inputs(Inputs {
         shut_all_valves: true,
         ..Default::default()
     });
     p.prescribe_motion(Some(0.0));
     p.step();
-    let tau0 = p.outputs().pneumatic_torque_nm;
+    let tau0 = torque_nm(&p);
     p.prescribe_motion(Some(omega));
     p.advance(n)?;
     p.prescribe_motion(Some(0.0));
     p.step();
-    let tau1 = p.outputs().pneumatic_torque_nm;
+    let tau1 = torque_nm(&p);
     Ok(-(tau1 - tau0) / delta_rad)
 }
 
