@@ -1,0 +1,538 @@
+//! Tests of `hpea-coupled`: the impact driven by the full HPEA plant and control loop, the
+//! identification of the locked-air stiffness, the protective stop in the full model, bad
+//! input, and the `Simulator` implementation (`FullModel`).
+//!
+//! Every test names the property it checks, and a comment says which wrong implementation
+//! makes it fail. References are independent of the code under test where one exists: the
+//! secant of eq. 6 against its tangent (a bound on their difference from the second
+//! derivative), the timing rules stated in the docs, the lumped model for the electric
+//! actuator (whose full model it is, by the crate's documented design).
+
+use std::sync::OnceLock;
+
+use hpea_control::{ControllerParams, ValveModels};
+use hpea_coupled::{
+    identify_air, impact_plant, linearised_stiffness_nm_per_rad, locked_valve_stiffness_nm_per_rad,
+    prepare, simulate_full, CoupledError, FullImpactParams, FullImpactResult, FullModel,
+};
+use hpea_impact::params::AirParams;
+use hpea_impact::{
+    simulate, Actuator, AfterStop, AirStiffnessModel, ImpactParams, ImpactResult, Observation,
+    ProtectiveStopParams, RunOptions, Simulator,
+};
+use hpea_plant::{Plant, PlantParams};
+use proptest::prelude::*;
+
+const TRACE: RunOptions = RunOptions {
+    record_trace: true,
+    max_trace_rows: 0,
+};
+
+/// The impact plant of the paper's parameters (no payload) and its valve models, identified
+/// once per test binary (about 1.3 s).
+fn setup() -> &'static (PlantParams, ValveModels) {
+    static SETUP: OnceLock<(PlantParams, ValveModels)> = OnceLock::new();
+    SETUP.get_or_init(|| {
+        let plant = impact_plant(&ImpactParams::paper(), &PlantParams::paper());
+        let valves = hpea_control::identify_valves(&plant, &Default::default())
+            .expect("valve identification of the paper's plant");
+        (plant, valves)
+    })
+}
+
+fn full_run(p: &ImpactParams, a: Actuator, o: RunOptions) -> FullImpactResult {
+    let (plant, valves) = setup();
+    simulate_full(
+        p,
+        plant,
+        &ControllerParams::default(),
+        &FullImpactParams::default(),
+        valves,
+        a,
+        o,
+    )
+    .unwrap_or_else(|e| panic!("{a}: {e}"))
+}
+
+fn assert_finite(r: &ImpactResult) {
+    for (name, x) in [
+        ("peak_force_n", r.peak_force_n),
+        ("time_of_peak_s", r.time_of_peak_s),
+        ("first_contact_peak_force_n", r.first_contact_peak_force_n),
+        ("final_force_n", r.final_force_n),
+        ("observed_s", r.observed_s),
+        ("max_body_deflection_m", r.max_body_deflection_m),
+        ("max_cover_deflection_m", r.max_cover_deflection_m),
+    ] {
+        assert!(x.is_finite() && x >= 0.0, "{}: {name} = {x}", r.actuator);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The full-model impact at the paper's operating point.
+// ---------------------------------------------------------------------------------------
+
+/// At the paper's operating point (0.25 m/s, 0.7 m, 90 deg) the pneumatic and hybrid full
+/// models make contact, give finite results, and either settle (and then the criterion's
+/// claim holds in the trace: over the hold time before settling the force stayed within the
+/// band and the arm within the velocity band) or say why not. The arm arrives at the
+/// commanded speed (steady tracking before contact, within 10 %), and the locked-air
+/// stiffness at contact is reported.
+///
+/// Catches: a run that ends without contact or with a non-finite state reported as a
+/// result, a settled flag without the band-and-hold behind it, an unsettled run without a
+/// reason, and an approach that has not reached steady speed at contact.
+#[test]
+fn full_model_at_the_paper_operating_point_is_finite_and_settles_or_says_why() {
+    let p = ImpactParams::paper();
+    for a in [Actuator::Pneumatic, Actuator::Hybrid] {
+        let full = full_run(&p, a, RunOptions::default());
+        let r = &full.result;
+        assert_finite(r);
+        assert!(r.contact_made && r.peak_force_n > 0.0, "{a}: no contact");
+        assert!(
+            r.peak_force_n >= r.final_force_n && r.peak_force_n >= r.first_contact_peak_force_n
+        );
+        assert!(r.observed_s <= p.simulation.settling.max_observation_s * (1.0 + 1e-12));
+        let v = full.measured_approach_speed_m_per_s;
+        assert!(
+            (v - p.simulation.speed_m_per_s).abs() <= 0.1 * p.simulation.speed_m_per_s,
+            "{a}: the arm arrived at {v} m/s"
+        );
+        let k = full.effective_air_stiffness_n_per_m.expect("reported");
+        assert!(k.is_finite() && k > 0.0, "{a}: K_air = {k}");
+        if !r.settled {
+            assert!(r.settling.reason.is_some(), "{a}: not settled, no reason");
+            continue;
+        }
+        assert!(r.settling.reason.is_none());
+        let at = r.settling.settled_at_s.unwrap();
+        assert!(
+            (r.observed_s - at).abs() < 1e-9,
+            "{a}: observation ends at settling"
+        );
+        // The same run over a fixed window, with the trace: the band-and-hold held.
+        let mut w = p.clone();
+        w.simulation.observation = Observation::Window;
+        w.simulation.window_s = at;
+        let long = full_run(&w, a, TRACE);
+        let tr = long.result.trace.as_ref().unwrap();
+        let cfg = &p.simulation.settling;
+        let band = cfg.band_n(r.peak_force_n);
+        let hold: Vec<usize> = (0..tr.time_s.len())
+            .filter(|&i| tr.time_s[i] >= at - cfg.hold_s + 1e-9)
+            .collect();
+        let (lo, hi) = hold.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &i| {
+            (lo.min(tr.impact_force_n[i]), hi.max(tr.impact_force_n[i]))
+        });
+        assert!(
+            hi - lo <= band,
+            "{a}: the force moved {} N during the hold",
+            hi - lo
+        );
+        assert_eq!(
+            long.result.peak_force_n, r.peak_force_n,
+            "{a}: same run, same peak"
+        );
+    }
+}
+
+/// A run the full model calls settled stays settled: observed for 5 s instead, no later
+/// force exceeds the peak by more than the band. The full model settles on band-and-hold
+/// alone (it has no energy bound), while the desired position keeps moving into the head,
+/// so this is the check that the settled verdict is not premature.
+///
+/// Catches: a settling test that fires while the drive is still building up force (a PASS
+/// on a peak that is later exceeded).
+#[test]
+fn full_model_settled_peak_is_not_exceeded_later() {
+    let p = ImpactParams::paper();
+    for a in [Actuator::Pneumatic, Actuator::Hybrid] {
+        let r = full_run(&p, a, RunOptions::default()).result;
+        if !r.settled {
+            continue;
+        }
+        let mut w = p.clone();
+        w.simulation.observation = Observation::Window;
+        w.simulation.window_s = p.simulation.settling.max_observation_s;
+        let long = full_run(&w, a, RunOptions::default()).result;
+        let band = p.simulation.settling.band_n(r.peak_force_n);
+        assert!(
+            long.peak_force_n <= r.peak_force_n + band,
+            "{a}: settled at {:?} s with peak {} N, but the force reached {} N within {} s",
+            r.settling.settled_at_s,
+            r.peak_force_n,
+            long.peak_force_n,
+            w.simulation.window_s
+        );
+    }
+}
+
+/// The electric actuator's full model is the lumped model (a rigid transmission, see the
+/// crate docs): `simulate_full` gives exactly `hpea_impact::simulate`'s result, and no air
+/// stiffness.
+///
+/// Catches: the electric actuator routed through the plant (which has no harmonic drive),
+/// or run with other parameters than the lumped model's.
+#[test]
+fn electric_full_model_is_the_lumped_model() {
+    let p = ImpactParams::paper();
+    let full = full_run(&p, Actuator::Electric, RunOptions::default());
+    let lumped = simulate(&p, Actuator::Electric, RunOptions::default()).unwrap();
+    assert_eq!(full.result, lumped);
+    assert_eq!(full.effective_air_stiffness_n_per_m, None);
+    assert_eq!(
+        full.measured_approach_speed_m_per_s,
+        p.simulation.speed_m_per_s
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Locked-air stiffness: simulated test, linearisation, lumped impact-point variant.
+// ---------------------------------------------------------------------------------------
+
+/// The displacement of the locked-valve test.
+const DELTA_RAD: f64 = 1e-4;
+
+/// How far the secant of the locked-valve test may be from the tangent of the
+/// linearisation. With shut valves `P_j V_j^n` is constant, so the torque is a smooth
+/// function of the angle and the secant over `delta` differs from the tangent by
+/// `delta/2 * |tau''/tau'|`, at most `(n + 1)/2 * delta * A_g r_p / min(V1, V2)` per chamber
+/// group. The plant integrates the pressures with explicit Euler steps of the same size
+/// relative to the volume, an error of the same order: the tolerance is twice the bound.
+fn secant_tolerance(params: &PlantParams, theta_rad: f64) -> f64 {
+    let g = params.cylinders.rack_and_pinion();
+    let (v1, v2) = g.volumes_m3(theta_rad);
+    let n = params.air.volume_change_index();
+    2.0 * (n + 1.0) / 2.0 * DELTA_RAD * g.displacement_m3_per_rad() / v1.min(v2)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// The simulated locked-valve stiffness (the plant's arm moved 1e-4 rad in 10 ms with
+    /// every valve shut) agrees with the linearisation of eq. 6,
+    /// `n A_g^2 r_p^2 (P1/V1 + P2/V2)` ([`linearised_stiffness_nm_per_rad`], on
+    /// `hpea_pneumatics::RackAndPinion`), within the secant bound (below 1.5e-4 relative
+    /// over the stroke), at any angle within the stroke and any chamber pressures between
+    /// atmosphere and supply.
+    ///
+    /// Catches: a torque read one plant step before the compression is complete (the
+    /// displacement and the compression then disagree by one step in 1000: -1e-3; this was
+    /// the case before the fix of `locked_valve_stiffness_nm_per_rad`), a wrong polytropic
+    /// index, a volume from the wrong side of eq. 7, and valves that are not shut.
+    #[test]
+    fn locked_valve_stiffness_agrees_with_the_linearisation_of_eq_6(
+        s in 0.05_f64..0.95,
+        p1_frac in 0.0_f64..1.0,
+        p2_frac in 0.0_f64..1.0,
+    ) {
+        let params = PlantParams::paper();
+        let (lo, hi) = params.cylinders.angle_limits_rad();
+        let theta = lo + s * (hi - lo);
+        let (p0, ps) = (params.air.atmospheric_pressure_pa, params.air.supply_pressure_pa);
+        let (p1, p2) = (p0 + p1_frac * (ps - p0), p0 + p2_frac * (ps - p0));
+        let plant = Plant::new(&params, theta, p1, p2).unwrap();
+        let locked = locked_valve_stiffness_nm_per_rad(&plant, DELTA_RAD).unwrap();
+        let linear = linearised_stiffness_nm_per_rad(&params, theta, p1, p2);
+        let tol = secant_tolerance(&params, theta);
+        prop_assert!(
+            ((locked - linear) / linear).abs() <= tol,
+            "theta {:.1} deg, P1 {:.0} Pa, P2 {:.0} Pa: locked {} N m/rad, linearised {} N m/rad, relative {:.2e} > {:.2e}",
+            theta.to_degrees(), p1, p2, locked, linear, locked / linear - 1.0, tol
+        );
+    }
+}
+
+/// The same hardware through the lumped model's `impact-point` air stiffness
+/// ([`AirParams::from_hardware`], both groups at the mid pressure, `n` = the plant's `k`):
+/// the linearisation reduced to the contact point is that variant exactly (one formula,
+/// `hpea_pneumatics`), and the simulated locked-valve test agrees with it within the secant
+/// bound, at several angles and contact distances. [`identify_air`] reports the same two
+/// numbers.
+///
+/// Catches: the lumped variant and the full model's linearisation drifting apart (two
+/// copies of eq. 49), a contact-point reduction by `d_i` instead of `d_i^2`, and an
+/// `identify_air` that tests another state than the one it reports.
+#[test]
+fn locked_valve_stiffness_agrees_with_the_lumped_impact_point_air_stiffness() {
+    let params = PlantParams::paper();
+    let mid = params.air.supply().mid_pressure_pa();
+    for deg in [45.0_f64, 90.0, 135.0] {
+        for d_i in [0.4, 0.7, 1.0] {
+            let theta = deg.to_radians();
+            let mut air = AirParams::from_hardware(
+                params.cylinders.rack_and_pinion(),
+                params.air.supply(),
+                deg,
+            );
+            air.model = AirStiffnessModel::ImpactPoint;
+            air.polytropic_index = params.air.volume_change_index();
+            let lumped = hpea_impact::air::air_stiffness_n_per_m(&air, d_i);
+            let linear = linearised_stiffness_nm_per_rad(&params, theta, mid, mid) / (d_i * d_i);
+            assert!(
+                ((linear - lumped) / lumped).abs() <= 1e-12,
+                "{deg} deg, {d_i} m: linearised {linear} N/m, impact-point {lumped} N/m"
+            );
+            let plant = Plant::new(&params, theta, mid, mid).unwrap();
+            let locked =
+                locked_valve_stiffness_nm_per_rad(&plant, DELTA_RAD).unwrap() / (d_i * d_i);
+            let tol = secant_tolerance(&params, theta);
+            assert!(
+                ((locked - lumped) / lumped).abs() <= tol,
+                "{deg} deg, {d_i} m: locked-valve {locked} N/m, impact-point {lumped} N/m"
+            );
+        }
+    }
+    let (plant, valves) = setup();
+    let id = identify_air(
+        plant,
+        &ControllerParams::default(),
+        valves,
+        std::f64::consts::FRAC_PI_2,
+        0.7,
+        5.0,
+    )
+    .unwrap();
+    let linear =
+        linearised_stiffness_nm_per_rad(plant, std::f64::consts::FRAC_PI_2, mid, mid) / 0.49;
+    assert!(((id.linearised_n_per_m - linear) / linear).abs() <= 1e-12);
+    let tol = secant_tolerance(plant, std::f64::consts::FRAC_PI_2);
+    assert!(
+        ((id.locked_valve_n_per_m - linear) / linear).abs() <= tol,
+        "identify_air: locked {} N/m, linearised {linear} N/m",
+        id.locked_valve_n_per_m
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Protective stop in the full model.
+// ---------------------------------------------------------------------------------------
+
+/// In the full model the force detector fires at the first controller sample at which the
+/// contact force (the plant's, at the start of the sample) has reached the threshold, the
+/// stop takes effect the reaction time later rounded up to a whole sample, and the peak
+/// after the stop is the largest force from then on. For `track`, `hold` and `vent`.
+///
+/// Catches: detection between samples or a sample late, a reaction time rounded down, a
+/// stop that never takes effect, and a peak-after-stop taken over the wrong interval.
+#[test]
+fn full_model_stop_detects_at_first_sample_past_threshold_and_acts_after_rounded_up_reaction() {
+    let (plant, _) = setup();
+    let period = ControllerParams::default().period_s;
+    let steps = (period / plant.integration.dt_s).round() as usize;
+    let threshold = 20.0;
+    for a in [Actuator::Pneumatic, Actuator::Hybrid] {
+        for (reaction_s, samples, after) in [
+            (0.0, 0_usize, AfterStop::Track),
+            (0.0025, 3, AfterStop::Hold),
+            (0.01, 10, AfterStop::Vent),
+        ] {
+            let mut p = ImpactParams::paper();
+            p.simulation.observation = Observation::Window;
+            p.simulation.window_s = 0.3;
+            p.stop = Some(ProtectiveStopParams {
+                reaction_time_s: reaction_s,
+                after,
+                ..ProtectiveStopParams::force(threshold)
+            });
+            let r = full_run(&p, a, TRACE).result;
+            let ctx = format!("{a}, reaction {reaction_s} s, {after:?}");
+            let tr = r.trace.as_ref().unwrap();
+            let first = (0..tr.time_s.len())
+                .step_by(steps)
+                .position(|n| tr.impact_force_n[n] >= threshold)
+                .unwrap_or_else(|| panic!("{ctx}: threshold never reached"));
+            let detected = r.detection_time_s.expect("the detector fired");
+            assert!(
+                (detected - first as f64 * period).abs() < 1e-9,
+                "{ctx}: detected at {detected} s, first sample past the threshold at {} s",
+                first as f64 * period
+            );
+            let stop_at = r.stop_time_s.expect("the stop took effect");
+            let expected = detected + samples as f64 * period;
+            assert!(
+                (stop_at - expected).abs() < 1e-9,
+                "{ctx}: stop at {stop_at} s, expected {expected} s"
+            );
+            assert_eq!(r.after_stop, Some(after), "{ctx}");
+            let k = (first + samples) * steps;
+            let tail_max = tr.impact_force_n[k..].iter().copied().fold(0.0, f64::max);
+            let after_peak = r.peak_force_after_stop_n.unwrap();
+            assert!(
+                (after_peak - tail_max).abs() <= 1e-12 * (1.0 + tail_max),
+                "{ctx}: peak after the stop {after_peak} N, trace {tail_max} N"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad input.
+// ---------------------------------------------------------------------------------------
+
+fn invalid_field(e: &CoupledError) -> Option<String> {
+    match e {
+        CoupledError::InvalidParameter(ip) => Some(ip.to_string()),
+        CoupledError::Impact(hpea_impact::ImpactError::InvalidParameter(ip)) => {
+            Some(ip.to_string())
+        }
+        _ => None,
+    }
+}
+
+/// Bad input is an error that names the field (as spelled in a scenario) and its value,
+/// never a panic or a result: the `[full]` section, the impact parameters, the actuator,
+/// the identification's arguments, and a payload without valve models.
+///
+/// Catches: a check that is missing (the run would start from an impossible state), an
+/// error that does not say which field, and a NaN that slips through a `<`/`>` check.
+#[test]
+fn bad_inputs_are_errors_naming_the_field() {
+    let (plant, valves) = setup();
+    let ctrl = ControllerParams::default();
+    let paper = ImpactParams::paper();
+    let try_full = |full: FullImpactParams, p: &ImpactParams, a: Actuator| {
+        prepare(p, plant, &ctrl, &full, valves, a).map(|_| ())
+    };
+    let d = FullImpactParams::default;
+    let cases: Vec<(&str, Result<(), CoupledError>)> = vec![
+        (
+            "full.approach_s",
+            try_full(
+                FullImpactParams {
+                    approach_s: -1.0,
+                    ..d()
+                },
+                &paper,
+                Actuator::Pneumatic,
+            ),
+        ),
+        (
+            "full.impact_angle_deg",
+            try_full(
+                FullImpactParams {
+                    impact_angle_deg: f64::NAN,
+                    ..d()
+                },
+                &paper,
+                Actuator::Hybrid,
+            ),
+        ),
+        (
+            "full.accel_s",
+            try_full(
+                FullImpactParams {
+                    accel_s: 0.0,
+                    ..d()
+                },
+                &paper,
+                Actuator::Pneumatic,
+            ),
+        ),
+        (
+            "full.settle_s",
+            try_full(
+                FullImpactParams {
+                    settle_s: f64::INFINITY,
+                    ..d()
+                },
+                &paper,
+                Actuator::Pneumatic,
+            ),
+        ),
+        // An approach that would start outside the cylinders' stroke.
+        (
+            "full.approach_s",
+            try_full(
+                FullImpactParams {
+                    approach_s: 30.0,
+                    ..d()
+                },
+                &paper,
+                Actuator::Pneumatic,
+            ),
+        ),
+        ("actuator", try_full(d(), &paper, Actuator::Electric)),
+        ("simulation.speed_m_per_s", {
+            let mut p = paper.clone();
+            p.simulation.speed_m_per_s = -0.1;
+            try_full(d(), &p, Actuator::Hybrid)
+        }),
+        ("contact.body_stiffness_n_per_m", {
+            let mut p = paper.clone();
+            p.contact.body_stiffness_n_per_m = f64::NAN;
+            try_full(d(), &p, Actuator::Pneumatic)
+        }),
+        (
+            "contact distance",
+            identify_air(plant, &ctrl, valves, 1.5, 0.0, 5.0).map(|_| ()),
+        ),
+        (
+            "step torque",
+            identify_air(plant, &ctrl, valves, 1.5, 0.7, f64::NAN).map(|_| ()),
+        ),
+    ];
+    for (field, result) in cases {
+        let e = result.expect_err(field);
+        let msg =
+            invalid_field(&e).unwrap_or_else(|| panic!("{field}: not an InvalidParameter: {e}"));
+        assert!(
+            msg.contains(field),
+            "expected the field `{field}` in: {msg}"
+        );
+    }
+    // A payload whose valve models were not identified.
+    let model = FullModel::new(plant.clone(), ctrl.clone(), d());
+    let e = model
+        .run(&paper, Actuator::Pneumatic, RunOptions::default())
+        .expect_err("no valve models");
+    assert!(
+        matches!(e, CoupledError::NoValveModels { payload_kg } if payload_kg == 0.0),
+        "{e}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// The Simulator trait.
+// ---------------------------------------------------------------------------------------
+
+/// `FullModel` as a sweep's `Simulator` gives exactly what calling the full model directly
+/// gives (`simulate_full` with the valve models it identified, `FullModel::run`), for every
+/// actuator, also through `&dyn Simulator`; its own valve identification equals the one done
+/// by hand for the same plant; a payload it has no valve models for is an error through
+/// the trait too.
+///
+/// Catches: a trait implementation that runs with other options or another plant (e.g. the
+/// payload not applied), valve models keyed by the wrong payload, and an error swallowed
+/// into a result.
+#[test]
+fn full_model_simulator_agrees_with_calling_it_directly() {
+    let (_, valves) = setup();
+    let paper = ImpactParams::paper();
+    let mut model = FullModel::new(
+        PlantParams::paper(),
+        ControllerParams::default(),
+        FullImpactParams::default(),
+    );
+    model
+        .identify_valves(&paper, &Default::default(), &[0.0])
+        .unwrap();
+    assert_eq!(model.valves.get(&0.0_f64.to_bits()), Some(valves));
+    let sim: &dyn Simulator = &model;
+    for a in Actuator::ALL {
+        let through_trait = sim.simulate(&paper, a).unwrap();
+        let run = model.run(&paper, a, RunOptions::default()).unwrap().result;
+        let direct = full_run(&paper, a, RunOptions::default()).result;
+        assert_eq!(through_trait, run, "{a}");
+        assert_eq!(through_trait, direct, "{a}");
+    }
+    let mut heavy = paper.clone();
+    heavy.payload.mass_kg = 1.0;
+    let e = sim
+        .simulate(&heavy, Actuator::Hybrid)
+        .expect_err("no valve models for 1 kg");
+    assert!(e.to_string().contains("no valve models"), "{e}");
+    // The electric actuator needs no valve models (its full model is the lumped one).
+    assert!(sim.simulate(&heavy, Actuator::Electric).is_ok());
+}
