@@ -705,7 +705,7 @@ pub fn locked_valve_stiffness_nm_per_rad(
 
 /// The linearisation of eq. 6 with shut valves at a state: `dP_j/P_j = -n dV_j/V_j`, so
 /// `K = n A_g^2 r_p^2 (P1/V1 + P2/V2)` at the joint (`n` = k, adiabatic): the one
-/// description of it, [`hpea_pneumatics::RackAndPinion::locked_air_stiffness_nm_per_rad`],
+/// description of it, `hpea_pneumatics::RackAndPinion::locked_air_stiffness_nm_per_rad`,
 /// which the lumped model's `impact-point` air stiffness uses too.
 pub fn linearised_stiffness_nm_per_rad(
     params: &PlantParams,
