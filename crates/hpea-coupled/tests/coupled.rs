@@ -213,7 +213,7 @@ proptest! {
     /// The simulated locked-valve stiffness (the plant's arm moved 1e-4 rad in 10 ms with
     /// every valve shut) agrees with the linearisation of eq. 6,
     /// `n A_g^2 r_p^2 (P1/V1 + P2/V2)` ([`linearised_stiffness_nm_per_rad`], on
-    /// `hpea_pneumatics::RackAndPinion`), within the secant bound (below 1.5e-4 relative
+    /// `hpea_pneumatics::RackAndPinion`), within the secant bound (at most 1.6e-4 relative
     /// over the stroke), at any angle within the stroke and any chamber pressures between
     /// atmosphere and supply.
     ///
