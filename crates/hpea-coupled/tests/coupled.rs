@@ -168,6 +168,41 @@ fn full_model_settled_peak_is_not_exceeded_later() {
     }
 }
 
+/// The same claim at slow approaches, where the desired position moves into the head so
+/// slowly that the arm counts as at rest (below the 2 mm/s velocity band) and the force
+/// grows by less than the band over a hold time: a run settled at 0.5 or 1 mm/s must not be
+/// exceeded later either.
+///
+/// Catches: a settling test that counts a slowly rising force as settled although the set
+/// point still moves (the lumped model's *stationary* test requires a fixed set point for
+/// this reason; the full model's band-and-hold does not).
+#[test]
+#[ignore = "defect: the full model's band-and-hold settles a slow approach while the set point still moves (pneumatic, 0.5 mm/s: settled at 0.50 s with 0.28 N; after 10 s 4.9 N and rising), so a PASS can come from a force that is later exceeded; needs a fixed-set-point or saturated-for-good condition in PreparedImpact::run"]
+fn full_model_slow_approach_settled_peak_is_not_exceeded_later() {
+    for a in [Actuator::Pneumatic, Actuator::Hybrid] {
+        for v in [0.0005, 0.001] {
+            let mut p = ImpactParams::paper();
+            p.simulation.speed_m_per_s = v;
+            let r = full_run(&p, a, RunOptions::default()).result;
+            if !r.settled {
+                continue;
+            }
+            let mut w = p.clone();
+            w.simulation.observation = Observation::Window;
+            w.simulation.window_s = 10.0;
+            let long = full_run(&w, a, RunOptions::default()).result;
+            let band = p.simulation.settling.band_n(r.peak_force_n);
+            assert!(
+                long.peak_force_n <= r.peak_force_n + band,
+                "{a}, {v} m/s: settled at {:?} s with peak {} N, but the force reached {} N within 10 s",
+                r.settling.settled_at_s,
+                r.peak_force_n,
+                long.peak_force_n
+            );
+        }
+    }
+}
+
 /// The electric actuator's full model is the lumped model (a rigid transmission, see the
 /// crate docs): `simulate_full` gives exactly `hpea_impact::simulate`'s result, and no air
 /// stiffness.
