@@ -203,6 +203,37 @@ fn full_model_slow_approach_settled_peak_is_not_exceeded_later() {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// Over approach speeds and contact distances (within the stroke), every full-model
+    /// result is finite, its peak is at least the final and the first-contact force, the
+    /// observation stays within the 5 s cap, and a run that did not settle says why.
+    ///
+    /// Catches: a non-finite plant state returned as a result, a peak that misses a plant
+    /// step, an observation that overruns its cap, and an unsettled result without a reason.
+    #[test]
+    fn full_model_results_are_finite_and_within_the_observation_cap(
+        a in prop::sample::select(vec![Actuator::Pneumatic, Actuator::Hybrid]),
+        v in 0.05_f64..1.0,
+        d_i in 0.5_f64..0.9,
+    ) {
+        let mut p = ImpactParams::paper();
+        p.simulation.speed_m_per_s = v;
+        p.simulation.contact_distance_m = d_i;
+        let r = full_run(&p, a, RunOptions::default()).result;
+        assert_finite(&r);
+        prop_assert!(r.contact_made);
+        prop_assert!(r.peak_force_n >= r.final_force_n);
+        prop_assert!(r.peak_force_n >= r.first_contact_peak_force_n);
+        prop_assert!(r.assessed_force_n() >= r.peak_force_n);
+        let cap = p.simulation.settling.max_observation_s;
+        prop_assert!(r.observed_s <= cap * (1.0 + 1e-12), "observed {} s", r.observed_s);
+        prop_assert_eq!(r.settled, r.settling.reason.is_none());
+        prop_assert_eq!(r.contact_lost, r.contact_lost_time_s.is_some());
+    }
+}
+
 /// The electric actuator's full model is the lumped model (a rigid transmission, see the
 /// crate docs): `simulate_full` gives exactly `hpea_impact::simulate`'s result, and no air
 /// stiffness.
