@@ -329,8 +329,20 @@ impl PreparedImpact {
         let mut n_samples = ((observe_s / period) - 1e-9).ceil().max(1.0) as usize;
         // Settling (hpea_impact::settle, the band-and-hold test): the full plant has no
         // energy bound, so a run settles when the contact force stayed within the band and
-        // the arm within the velocity band for the hold time.
+        // the arm within the velocity band for the hold time, and the drive could not push
+        // harder at any sample of the hold (`drive_fixed`): the set point fixed (after a
+        // stop), the drive off or locked, or the demand saturated in the pushing direction
+        // (pressures at supply and atmosphere and, for the hybrid, the motor at its peak
+        // torque) while the set point moves on into the contact, so that the demand can only
+        // grow. A force that is still creeping up under a moving, unsaturated set point is
+        // never settled, however slowly it rises.
         let cfg = &sim.settling;
+        let supply = plant.params().air.supply();
+        let pressure_tol_pa = 1e-9 * supply.supply_pressure_pa;
+        let motor_peak_nm = plant.params().motor.peak_torque_nm;
+        let motor_enabled = ctrl.params().motor_enabled;
+        let pushes_forward = self.approach.omega0_rad_per_s > 0.0;
+        let mut drive_fixed = false;
         let mut candidate: Option<usize> = None;
         let (mut run_min, mut run_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut settled_at: Option<f64> = None;
@@ -377,7 +389,8 @@ impl PreparedImpact {
                     break;
                 }
                 let band = cfg.band_n(peak);
-                let holds = v.abs() <= cfg.velocity_band_m_per_s && run_max - run_min <= band;
+                let at_rest = drive_fixed && v.abs() <= cfg.velocity_band_m_per_s;
+                let holds = at_rest && run_max - run_min <= band;
                 match candidate {
                     Some(since) if holds => {
                         if (k - since) as f64 * period >= cfg.hold_s - 0.5 * dt {
@@ -389,7 +402,7 @@ impl PreparedImpact {
                         }
                     }
                     _ => {
-                        candidate = (v.abs() <= cfg.velocity_band_m_per_s).then_some(k);
+                        candidate = at_rest.then_some(k);
                         run_min = f_now;
                         run_max = f_now;
                     }
@@ -414,19 +427,31 @@ impl PreparedImpact {
                     let sp = self.approach.at(self.onset_s + t);
                     theta_d = sp.angle_rad;
                     let cmd = ctrl.update(&sp, &plant.sense());
-                    saturated |= cmd.desired_motor_torque_nm.abs()
-                        >= plant.params().motor.peak_torque_nm - 1e-12;
+                    saturated |= cmd.desired_motor_torque_nm.abs() >= motor_peak_nm - 1e-12;
+                    let pneumatic_saturated = cmd.desired_p1_pa
+                        >= supply.supply_pressure_pa - pressure_tol_pa
+                        && cmd.desired_p2_pa <= supply.atmospheric_pressure_pa + pressure_tol_pa;
+                    let motor_saturated =
+                        !motor_enabled || cmd.desired_motor_torque_nm >= motor_peak_nm - 1e-12;
+                    drive_fixed = pushes_forward && pneumatic_saturated && motor_saturated;
                     cmd.inputs()
                 }
                 Some((th, AfterStop::Track)) => {
+                    drive_fixed = true;
                     let cmd = ctrl.update(&Setpoint::at_rest(th), &plant.sense());
                     cmd.inputs()
                 }
-                Some((_, AfterStop::Hold)) => Inputs {
-                    shut_all_valves: true,
-                    ..Default::default()
-                },
-                Some((_, AfterStop::Vent)) => Inputs::default(),
+                Some((_, AfterStop::Hold)) => {
+                    drive_fixed = true;
+                    Inputs {
+                        shut_all_valves: true,
+                        ..Default::default()
+                    }
+                }
+                Some((_, AfterStop::Vent)) => {
+                    drive_fixed = true;
+                    Inputs::default()
+                }
             };
             plant.set_inputs(inputs);
             for j in 0..steps {
@@ -500,7 +525,7 @@ impl PreparedImpact {
             } else {
                 Some(unbounded.unwrap_or_else(|| match sim.observation {
                     Observation::Settled => format!(
-                        "the contact had not settled after {observed_s:.3} s (simulation.settling.max_observation_s): the force or the motion was still changing"
+                        "the contact had not settled after {observed_s:.3} s (simulation.settling.max_observation_s): the force or the motion was still changing, or the set point still moved with the drive below its limits"
                     ),
                     Observation::Window => format!(
                         "observed for a fixed window of {observed_s:.3} s (simulation.observation = \"window\"), and the contact had not settled by its end"

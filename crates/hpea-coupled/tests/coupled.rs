@@ -176,8 +176,11 @@ fn full_model_settled_peak_is_not_exceeded_later() {
 /// Catches: a settling test that counts a slowly rising force as settled although the set
 /// point still moves (the lumped model's *stationary* test requires a fixed set point for
 /// this reason; the full model's band-and-hold does not).
+///
+/// Regression (found by this test, fixed): the band-and-hold settled the pneumatic at
+/// 0.5 mm/s at 0.50 s with 0.28 N while the force reached 4.9 N within 10 s; settling now
+/// also needs the drive fixed (set point fixed, or the demand saturated).
 #[test]
-#[ignore = "defect: the full model's band-and-hold settles a slow approach while the set point still moves (pneumatic, 0.5 mm/s: settled at 0.50 s with 0.28 N; after 10 s 4.9 N and rising), so a PASS can come from a force that is later exceeded; needs a fixed-set-point or saturated-for-good condition in PreparedImpact::run"]
 fn full_model_slow_approach_settled_peak_is_not_exceeded_later() {
     for a in [Actuator::Pneumatic, Actuator::Hybrid] {
         for v in [0.0005, 0.001] {
