@@ -44,6 +44,151 @@ impl Default for FrictionCompensatorParams {
     }
 }
 
+/// The controller's model of the actuator (`[controller.model]` in a scenario): the nominal
+/// values it computes with (eqs. 2, 7, 3 and 9 inside eqs. 14-23), separate from the
+/// plant's true values (`[plant]`). Every field left out takes the plant's value, so by
+/// default the model and the plant agree exactly, as the paper's simulation assumes; a
+/// field that is given is a mismatch between the data sheet the controller was written
+/// with and the machine it drives (issue 14).
+///
+/// The friction the controller compensates (`controller.friction`) and the inertia and
+/// payload of the gravity and acceleration feedforward in tracking
+/// (`controller.nominal_*`) were already separate from the plant; the two payload fields
+/// here are what an impact's controller assumes (by default it is told the impact's true
+/// payload, see `hpea_coupled::impact_controller`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NominalModelParams {
+    /// `A_g` of eq. 2 the controller assumes (default: the plant's, from its bore and rod).
+    pub chamber_area_m2: Option<f64>,
+    /// Pinion radius `r_p` (default: the plant's).
+    pub pinion_radius_m: Option<f64>,
+    /// CG1 volume at theta = 0, `V_01` (the dead volume of eq. 7; default: the plant's).
+    pub cg1_volume_at_zero_m3: Option<f64>,
+    /// CG2 volume at theta = 0, `V_02` (default: the plant's).
+    pub cg2_volume_at_zero_m3: Option<f64>,
+    /// Supply pressure, absolute (default: the plant's).
+    pub supply_pressure_pa: Option<f64>,
+    /// Atmospheric pressure, absolute (default: the plant's).
+    pub atmospheric_pressure_pa: Option<f64>,
+    /// Air temperature in eq. 3 (default: the plant's).
+    pub temperature_k: Option<f64>,
+    /// Ratio of specific heats `k` in eq. 3 (default: the plant's).
+    pub heat_capacity_ratio: Option<f64>,
+    /// Motor peak torque, the limit of eq. 17 (default: the plant's).
+    pub motor_peak_torque_nm: Option<f64>,
+    /// The motor calibration map `f_m` the controller inverts (eq. 9; default: the plant's
+    /// true map).
+    pub motor_calibration_v_nm: Option<Vec<(f64, f64)>>,
+    /// Inertia of everything but the payload that an impact's controller assumes (default:
+    /// the plant's `mechanics.base_inertia_kg_m2`).
+    pub base_inertia_kg_m2: Option<f64>,
+    /// Payload mass an impact's controller assumes (default: the impact's true payload).
+    pub payload_mass_kg: Option<f64>,
+}
+
+impl NominalModelParams {
+    /// Whether every value is the plant's (no field given).
+    pub fn is_plant(&self) -> bool {
+        *self == NominalModelParams::default()
+    }
+
+    /// Checks the given values; fields are named as in a scenario (`controller.model.*`).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        for (f, v) in [
+            ("controller.model.chamber_area_m2", self.chamber_area_m2),
+            ("controller.model.pinion_radius_m", self.pinion_radius_m),
+            (
+                "controller.model.cg1_volume_at_zero_m3",
+                self.cg1_volume_at_zero_m3,
+            ),
+            (
+                "controller.model.cg2_volume_at_zero_m3",
+                self.cg2_volume_at_zero_m3,
+            ),
+            (
+                "controller.model.supply_pressure_pa",
+                self.supply_pressure_pa,
+            ),
+            (
+                "controller.model.atmospheric_pressure_pa",
+                self.atmospheric_pressure_pa,
+            ),
+            ("controller.model.temperature_k", self.temperature_k),
+            (
+                "controller.model.motor_peak_torque_nm",
+                self.motor_peak_torque_nm,
+            ),
+            (
+                "controller.model.base_inertia_kg_m2",
+                self.base_inertia_kg_m2,
+            ),
+        ] {
+            if let Some(v) = v {
+                hpea_fmt::positive(f, v)?;
+            }
+        }
+        if let Some(k) = self.heat_capacity_ratio {
+            hpea_fmt::within("controller.model.heat_capacity_ratio", k, 1.0, 1.67)?;
+        }
+        if let Some(m) = self.payload_mass_kg {
+            hpea_fmt::non_negative("controller.model.payload_mass_kg", m)?;
+        }
+        if let Some(map) = &self.motor_calibration_v_nm {
+            MotorMap::new(map)?;
+        }
+        Ok(())
+    }
+
+    /// The plant's true values with the given fields replaced: what the controller
+    /// computes with. Only the fields the controller reads are changed.
+    pub fn applied_to(&self, plant: &PlantParams) -> PlantParams {
+        let mut m = plant.clone();
+        let c = &mut m.cylinders;
+        if let Some(area) = self.chamber_area_m2 {
+            // A_g = 4 A_p - 2 A_r: keep the rod, choose the bore that gives this area.
+            let a_r = std::f64::consts::PI * 0.25 * c.rod_diameter_m * c.rod_diameter_m;
+            let a_p = 0.25 * (area + 2.0 * a_r);
+            c.bore_m = (4.0 * a_p / std::f64::consts::PI).sqrt();
+        }
+        if let Some(r) = self.pinion_radius_m {
+            c.pinion_radius_m = r;
+        }
+        if let Some(v) = self.cg1_volume_at_zero_m3 {
+            c.cg1_volume_at_zero_m3 = v;
+        }
+        if let Some(v) = self.cg2_volume_at_zero_m3 {
+            c.cg2_volume_at_zero_m3 = v;
+        }
+        let a = &mut m.air;
+        if let Some(p) = self.supply_pressure_pa {
+            a.supply_pressure_pa = p;
+        }
+        if let Some(p) = self.atmospheric_pressure_pa {
+            a.atmospheric_pressure_pa = p;
+        }
+        if let Some(t) = self.temperature_k {
+            a.temperature_k = t;
+        }
+        if let Some(k) = self.heat_capacity_ratio {
+            a.heat_capacity_ratio = k;
+        }
+        if let Some(t) = self.motor_peak_torque_nm {
+            m.motor.peak_torque_nm = t;
+        }
+        if let Some(map) = &self.motor_calibration_v_nm {
+            m.motor.calibration_v_nm = map.clone();
+        }
+        if let Some(i) = self.base_inertia_kg_m2 {
+            m.mechanics.base_inertia_kg_m2 = i;
+        }
+        if let Some(p) = self.payload_mass_kg {
+            m.mechanics.payload_mass_kg = p;
+        }
+        m
+    }
+}
+
 /// Controller parameters (Table 4 and this project's named choices).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -81,6 +226,9 @@ pub struct ControllerParams {
     pub nominal_payload_mass_kg: f64,
     /// Nominal payload distance (0.7 m).
     pub nominal_payload_distance_m: f64,
+    /// The controller's model of the actuator (`[controller.model]`; default: the plant's
+    /// true values).
+    pub model: NominalModelParams,
 }
 
 impl Default for ControllerParams {
@@ -101,6 +249,7 @@ impl Default for ControllerParams {
             nominal_inertia_kg_m2: 0.773,
             nominal_payload_mass_kg: 1.4,
             nominal_payload_distance_m: 0.7,
+            model: NominalModelParams::default(),
         }
     }
 }
@@ -216,6 +365,7 @@ impl ControllerParams {
                 return Err(ControlError::invalid(name, v, "a finite number"));
             }
         }
+        self.model.validate()?;
         if f.min_torque_nm > f.max_torque_nm {
             return Err(ControlError::invalid(
                 "controller.friction.min_torque_nm",
@@ -327,6 +477,8 @@ pub struct Controller {
 impl Controller {
     /// A controller for the plant described by `plant` (geometry, supply, motor map: the
     /// data sheet, not the state) with the inverse valve models of both chamber groups.
+    /// The controller computes with `plant` as its model `params.model` changes it
+    /// ([`NominalModelParams::applied_to`]); with the default model, the plant's values.
     pub fn new(
         params: &ControllerParams,
         plant: &PlantParams,
@@ -335,6 +487,15 @@ impl Controller {
         params.validate()?;
         plant.validate()?;
         params.validate_with_plant(plant)?;
+        let model = params.model.applied_to(plant);
+        model.validate().map_err(|e| {
+            ControlError::invalid(
+                "controller.model",
+                "the plant with the model's values",
+                &format!("a consistent actuator model ({e})"),
+            )
+        })?;
+        let plant = &model;
         let a = &plant.air;
         let t = params.period_s;
         Ok(Controller {

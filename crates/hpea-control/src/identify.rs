@@ -19,6 +19,30 @@ use serde::{Deserialize, Serialize};
 use crate::error::ControlError;
 use crate::inverse_valve::{InverseValveModel, PolynomialOrders, ValveSample};
 
+/// How the mass flow and its derivative are recovered from the sensed pressure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum IdentificationMethod {
+    /// Sample by sample (the default, unchanged): the sensor filter undone by central
+    /// differences, `mdot` from the difference of consecutive samples, `mddot` from central
+    /// differences of `mdot`. Exact on noise-free data, but it differentiates the noise
+    /// twice: it fails from about 100-200 Pa of pressure noise (validation/README.md).
+    #[default]
+    SampleDifference,
+    /// Filtered-derivative least squares with the sensor lag compensated: inside every hold
+    /// of a constant duty (after `settle_s`, the sensor filter's transient), a quadratic is
+    /// fitted by least squares to the sensed pressure over each window of `window_s`; the
+    /// window is taken a sensor time constant `tau = 1/(2 pi f_c)` later than the flow it
+    /// measures (a first-order filter passes a ramp with a delay `tau`:
+    /// `P_hat(t + tau) = P(t) + O(tau^2 P'')`). The fitted slope and curvature at the
+    /// window's centre give `mdot = V P'/(k R T)` and `mddot = V P''/(k R T)` (eq. 3 with the
+    /// volume fixed), the quadratic's value the sensed pressure the controller would read.
+    /// The least-squares slope over `N` samples has a noise `sigma sqrt(12/(N (N^2 - 1)))/T`,
+    /// 1/40 of the sample difference's for `N = 21`; the price is that the fast transients
+    /// right after a duty step are not in the data.
+    WindowedFit,
+}
+
 /// How the identification experiment is run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -44,6 +68,15 @@ pub struct IdentificationParams {
     /// fails; smoothing helps against noise but blurs the duty steps, and the fit then
     /// predicts fast transients worse (see validation/README.md).
     pub smoothing_s: f64,
+    /// How `mdot` and `mddot` are recovered from the sensed pressure (default
+    /// `sample-difference`, the method of the results in validation/README.md;
+    /// `windowed-fit` for noisy sensors).
+    pub method: IdentificationMethod,
+    /// `windowed-fit`: the length of each least-squares window (20 ms: 21 samples at 1 kHz).
+    pub window_s: f64,
+    /// `windowed-fit`: time after each duty step left out while the sensor filter settles
+    /// (6 ms, about 3.6 time constants of the 95 Hz filter).
+    pub settle_s: f64,
 }
 
 impl Default for IdentificationParams {
@@ -57,6 +90,9 @@ impl Default for IdentificationParams {
             seed: 2019,
             orders: PolynomialOrders::default(),
             smoothing_s: 0.0,
+            method: IdentificationMethod::SampleDifference,
+            window_s: 0.02,
+            settle_s: 0.006,
         }
     }
 }
@@ -174,17 +210,20 @@ pub fn identification_samples(
             "a number in [0, 1] s",
         ));
     }
+    let (v1, v2) = plant_params.cylinders.volumes_m3(theta);
+    let v = if group == 1 { v1 } else { v2 };
+    let a = &plant_params.air;
+    let krt = a.heat_capacity_ratio * a.gas_constant_j_per_kg_k * a.temperature_k;
+    let tau = 1.0 / (2.0 * std::f64::consts::PI * plant_params.sensors.pressure_filter_hz);
+    if id.method == IdentificationMethod::WindowedFit {
+        return windowed_samples(&sensed, &duties, id, tau, v / krt);
+    }
     // Offline zero-phase smoothing of the sensed pressure (used for the derivatives only).
     let half = ((id.smoothing_s / id.period_s) / 2.0).round() as usize;
     let smooth = crate::signal::moving_average(&sensed, half);
 
     // Offline: undo the sensor filter, then eq. 3 with V' = 0.
     let t = id.period_s;
-    let tau = 1.0 / (2.0 * std::f64::consts::PI * plant_params.sensors.pressure_filter_hz);
-    let (v1, v2) = plant_params.cylinders.volumes_m3(theta);
-    let v = if group == 1 { v1 } else { v2 };
-    let a = &plant_params.air;
-    let krt = a.heat_capacity_ratio * a.gas_constant_j_per_kg_k * a.temperature_k;
     let p_true = crate::signal::undo_first_order_filter(&smooth, tau, t);
     // mdot during sample interval k: from P(k) to P(k+1).
     let mdot: Vec<f64> = (0..n)
@@ -198,6 +237,92 @@ pub fn identification_samples(
             pressure_pa: sensed[k],
             duty: duties[k],
         });
+    }
+    Ok(samples)
+}
+
+/// The `windowed-fit` samples ([`IdentificationMethod::WindowedFit`]) from the sensed
+/// pressures `sensed` (one more than the duties: the reading before each interval and after
+/// the last) and the duty held over each interval; `v_over_krt_s2_per_m2` is
+/// `V / (k R T)` (s^2/m^2), so that `mdot = V/(kRT) P'`.
+fn windowed_samples(
+    sensed: &[f64],
+    duties: &[f64],
+    id: &IdentificationParams,
+    tau_s: f64,
+    v_over_krt: f64,
+) -> Result<Vec<ValveSample>, ControlError> {
+    let t = id.period_s;
+    if !(id.window_s.is_finite() && id.window_s >= 4.0 * t && id.window_s <= 1.0) {
+        return Err(ControlError::invalid(
+            "identification.window_s",
+            id.window_s,
+            &format!(
+                "a number in [{}, 1] s (at least four sample periods)",
+                4.0 * t
+            ),
+        ));
+    }
+    if !(id.settle_s.is_finite() && id.settle_s >= 0.0 && id.settle_s <= 1.0) {
+        return Err(ControlError::invalid(
+            "identification.settle_s",
+            id.settle_s,
+            "a number in [0, 1] s",
+        ));
+    }
+    let half = ((id.window_s / t) / 2.0).round() as usize;
+    // The window's sample offsets j = -half..=half; sum of j^2 and of j^4 for the
+    // least-squares quadratic with orthogonal terms 1, j, j^2 - mean(j^2).
+    let offsets: Vec<f64> = (-(half as i64)..=half as i64).map(|j| j as f64).collect();
+    let n = offsets.len() as f64;
+    let s2: f64 = offsets.iter().map(|j| j * j).sum();
+    let m2 = s2 / n;
+    let s4c: f64 = offsets.iter().map(|j| (j * j - m2).powi(2)).sum();
+    let lag = tau_s / t;
+    let settle = id.settle_s / t;
+    let mut samples = Vec::new();
+    let mut start = 0usize;
+    while start < duties.len() {
+        let mut end = start + 1;
+        while end < duties.len() && duties[end] == duties[start] {
+            end += 1;
+        }
+        // The hold covers the true-time intervals [start, end). A window of sensed samples
+        // centred at m shows the true pressure around m - lag; its true span
+        // [m - half - lag, m + half - lag] must lie in [start + settle, end].
+        let first = (start as f64 + settle + lag + half as f64).ceil() as usize;
+        let last_f = end as f64 + lag - half as f64;
+        let last = if last_f >= 0.0 {
+            (last_f.floor() as usize).min(sensed.len().saturating_sub(half + 1))
+        } else {
+            0
+        };
+        let mut m = first.max(half);
+        while m <= last && m + half < sensed.len() {
+            let w = &sensed[m - half..=m + half];
+            let mean = w.iter().sum::<f64>() / n;
+            let b = offsets.iter().zip(w).map(|(j, p)| j * p).sum::<f64>() / s2;
+            let c = offsets
+                .iter()
+                .zip(w)
+                .map(|(j, p)| (j * j - m2) * p)
+                .sum::<f64>()
+                / s4c;
+            let c0 = mean - c * m2;
+            // Slope and curvature at the centre (per sample, then per second); the sensed
+            // pressure at the true time of the centre, m - lag.
+            let rate = b / t;
+            let accel = 2.0 * c / (t * t);
+            let x = -lag;
+            samples.push(ValveSample {
+                mdot_kg_per_s: v_over_krt * rate,
+                mddot_kg_per_s2: v_over_krt * accel,
+                pressure_pa: c0 + b * x + c * x * x,
+                duty: duties[start],
+            });
+            m += 1;
+        }
+        start = end;
     }
     Ok(samples)
 }

@@ -12,9 +12,9 @@ pub mod inverse_valve;
 pub mod signal;
 pub mod trajectory;
 
-pub use controller::{Command, Controller, ControllerParams};
+pub use controller::{Command, Controller, ControllerParams, NominalModelParams};
 pub use error::ControlError;
 pub use estimator::{EstimatorParams, PayloadEstimate};
 pub use experiment::{pressure_tracking, track, ClosedLoop, Mode, TrackingOptions, TrackingResult};
 pub use hpea_plant::ChamberGroup;
-pub use identify::{identify_valves, IdentificationParams, ValveModels};
+pub use identify::{identify_valves, IdentificationMethod, IdentificationParams, ValveModels};

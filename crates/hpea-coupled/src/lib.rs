@@ -169,17 +169,20 @@ pub fn impact_plant(impact: &ImpactParams, plant: &PlantParams) -> PlantParams {
 }
 
 /// The controller parameters for the impact: motor on for the hybrid, off for pneumatic
-/// only, and the payload model equal to the plant's (the payload is known; no estimator).
+/// only, and the payload model equal to the plant's (the payload is known; no estimator)
+/// unless the controller's model (`controller.model.base_inertia_kg_m2`,
+/// `controller.model.payload_mass_kg`) states other nominal values.
 pub fn impact_controller(
     controller: &ControllerParams,
     plant: &PlantParams,
     actuator: Actuator,
 ) -> ControllerParams {
     let mut c = controller.clone();
+    let nominal = c.model.applied_to(plant);
     c.motor_enabled = actuator == Actuator::Hybrid;
-    c.nominal_inertia_kg_m2 = plant.total_inertia_kg_m2();
-    c.nominal_payload_mass_kg = plant.mechanics.payload_mass_kg;
-    c.nominal_payload_distance_m = plant.mechanics.payload_distance_m;
+    c.nominal_inertia_kg_m2 = nominal.total_inertia_kg_m2();
+    c.nominal_payload_mass_kg = nominal.mechanics.payload_mass_kg;
+    c.nominal_payload_distance_m = nominal.mechanics.payload_distance_m;
     c
 }
 

@@ -236,11 +236,18 @@ impl Default for ValveParams {
 pub struct SensorParams {
     /// Cut-off of the first-order low-pass filter on each pressure signal (95 Hz).
     pub pressure_filter_hz: f64,
-    /// Standard deviation of white noise added to each sampled pressure (default 0).
+    /// Standard deviation of white Gaussian noise added to each sampled pressure (default
+    /// 0; a typical piezoresistive transducer: about 1 kPa RMS).
     pub pressure_noise_pa: f64,
+    /// Quantisation step of each sampled pressure (the ADC's resolution; default 0: none).
+    /// Applied after the noise: `P = round((P_hat + n) / q) q`. A 12-bit converter over a
+    /// 0-1 MPa transducer is about 244 Pa.
+    pub pressure_resolution_pa: f64,
     /// Encoder counts per revolution (8e4, quadrature).
     pub encoder_counts_per_rev: f64,
-    /// Seed of the noise generator (ChaCha8), so runs are reproducible.
+    /// Seed of the noise generator (ChaCha8), so runs are reproducible. The sample rate is
+    /// the reader's: the controller's `controller.period_s`, the identification's
+    /// `identification.period_s`.
     pub noise_seed: u64,
 }
 
@@ -249,6 +256,7 @@ impl Default for SensorParams {
         SensorParams {
             pressure_filter_hz: 95.0,
             pressure_noise_pa: 0.0,
+            pressure_resolution_pa: 0.0,
             encoder_counts_per_rev: 8e4,
             noise_seed: 15066,
         }
@@ -443,6 +451,7 @@ impl PlantParams {
         let s = &self.sensors;
         positive("sensors.pressure_filter_hz", s.pressure_filter_hz)?;
         non_negative("sensors.pressure_noise_pa", s.pressure_noise_pa)?;
+        non_negative("sensors.pressure_resolution_pa", s.pressure_resolution_pa)?;
         positive("sensors.encoder_counts_per_rev", s.encoder_counts_per_rev)?;
         let mo = &self.motor;
         positive("motor.peak_torque_nm", mo.peak_torque_nm)?;

@@ -295,13 +295,19 @@ impl Plant {
     }
 
     /// Reads the sensors: encoder quantised to whole counts, pressures through the 95 Hz
-    /// filter plus optional noise.
+    /// filter plus optional noise (`sensors.pressure_noise_pa`, seeded) and quantisation
+    /// (`sensors.pressure_resolution_pa`).
     pub fn sense(&mut self) -> Sensed {
         let q = self.encoder_step_rad;
         let (mut p1, mut p2) = self.filtered;
         if let Some((rng, normal)) = self.noise.as_mut() {
             p1 += normal.sample(rng);
             p2 += normal.sample(rng);
+        }
+        let res = self.p.sensors.pressure_resolution_pa;
+        if res > 0.0 {
+            p1 = (p1 / res).round() * res;
+            p2 = (p2 / res).round() * res;
         }
         Sensed {
             theta_rad: (self.state.theta_rad / q).round() * q,

@@ -64,6 +64,12 @@ pub enum Check {
     PressureMaxError,
     /// Inverse valve fit RMSE (% of the duty range) of a chamber group.
     ValveFitRmse,
+    /// Noisy `windowed-fit` identification: its fit RMSE over the noise-free fit's.
+    NoisyValveFitRatio,
+    /// Noisy against noise-free `windowed-fit` models on the same noise-free samples.
+    NoisyValvePredictionRatio,
+    /// Table 5 tracking with valve models from a noisy identification: the worst RMSE ratio.
+    NoisyTrackingRatio,
     /// Full-model peak force (the lumped one in the detail).
     FullPeakForce,
     /// Full-model first-contact peak.
@@ -173,6 +179,8 @@ pub struct Case {
     pub length_m: Option<f64>,
     /// For contact-pressure cases: the contact modulus `E*` of the pair.
     pub contact_modulus_pa: Option<f64>,
+    /// For noisy-identification cases: the pressure noise (1 sigma).
+    pub pressure_noise_pa: Option<f64>,
 }
 
 fn yes() -> bool {

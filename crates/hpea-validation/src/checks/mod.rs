@@ -6,6 +6,7 @@ pub(crate) mod closed_form;
 pub(crate) mod fig7;
 pub(crate) mod full_impact;
 pub(crate) mod hertz;
+pub(crate) mod noisy;
 pub(crate) mod stop;
 pub(crate) mod sweep;
 pub(crate) mod table2;
@@ -204,6 +205,8 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
             tracking::pressure(case)
         }
         Check::ValveFitRmse => tracking::valve_fit_rmse(case),
+        Check::NoisyValveFitRatio | Check::NoisyValvePredictionRatio => noisy::fit_ratio(case),
+        Check::NoisyTrackingRatio => noisy::tracking_ratio(case),
         Check::FullPeakForce | Check::FullFirstContactPeakForce => full_impact::full_peak(case),
         Check::FullElectricHighest => full_impact::full_electric_highest(case),
         Check::AirLockedVsLinearised => full_impact::air_locked_vs_linearised(),
