@@ -162,6 +162,32 @@ enum AfterStopChoice {
     Vent,
 }
 
+/// `--detector`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum DetectorChoice {
+    /// The generalized-momentum observer on the joint's own signals (De Luca and Mattone).
+    MomentumObserver,
+    /// An ideal force sensor at the contact (needs --stop-threshold-n).
+    Force,
+    /// The position error at the contact point (needs --stop-position-error-m).
+    PositionError,
+}
+
+/// `--stop-category`.
+#[derive(Clone, Copy, ValueEnum)]
+enum CategoryChoice {
+    /// IEC 60204-1 category 0: power off at once (motor off; valves vent, or lock with
+    /// --after-stop hold).
+    #[value(name = "0")]
+    Zero,
+    /// Category 1: controlled deceleration, then power off.
+    #[value(name = "1")]
+    One,
+    /// Category 2: controlled deceleration, power kept (the rest position held).
+    #[value(name = "2")]
+    Two,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum InitialChoice {
     ZeroError,
@@ -229,6 +255,25 @@ struct ImpactArgs {
     /// [default: track]. Needs a detector, as --reaction-time.
     #[arg(long, value_enum)]
     after_stop: Option<AfterStopChoice>,
+    /// Protective stop: the collision detector. momentum-observer watches the joint's own
+    /// signals (threshold --stop-observer-threshold-nm, default 1 N m); force (an ideal force
+    /// sensor at the contact) and position-error need their thresholds. A stop asked for
+    /// with --stop-category alone uses the momentum observer.
+    #[arg(long, value_enum)]
+    detector: Option<DetectorChoice>,
+    /// Protective stop with the momentum-observer detector: the external joint torque
+    /// estimate at which it fires, N m [default 1].
+    #[arg(long, value_name = "NM", allow_hyphen_values = true)]
+    stop_observer_threshold_nm: Option<f64>,
+    /// Protective stop: the momentum observer's gain K_O, 1/s [default 50].
+    #[arg(long, value_name = "PER_S", allow_hyphen_values = true)]
+    observer_gain: Option<f64>,
+    /// Protective stop: the stop category of IEC 60204-1 (full model): 0, 1 or 2.
+    #[arg(long, value_enum)]
+    stop_category: Option<CategoryChoice>,
+    /// Protective stop: the deceleration of categories 1 and 2, rad/s^2 [default 10].
+    #[arg(long, value_name = "RAD_PER_S2", allow_hyphen_values = true)]
+    stop_deceleration: Option<f64>,
     /// Output format on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -680,29 +725,80 @@ fn apply_stop_overrides(
     stop: &mut Option<hpea_impact::ProtectiveStopParams>,
     args: &ImpactArgs,
 ) -> Result<(), Failure> {
-    let detector = match (args.stop_threshold_n, args.stop_position_error_m) {
-        (Some(_), Some(_)) => {
+    use hpea_impact::ProtectiveStopParams as Stop;
+    let (f, e, o) = (
+        args.stop_threshold_n,
+        args.stop_position_error_m,
+        args.stop_observer_threshold_nm,
+    );
+    if [f.is_some(), e.is_some(), o.is_some()]
+        .iter()
+        .filter(|&&g| g)
+        .count()
+        > 1
+    {
+        return Err(Failure::input(
+            "--stop-threshold-n, --stop-position-error-m and --stop-observer-threshold-nm: choose one collision detector (force, position error or momentum observer)",
+        ));
+    }
+    let detector = match (args.detector, f, e, o) {
+        (Some(DetectorChoice::Force) | None, Some(f), None, None) => Some(Stop::force(f)),
+        (Some(DetectorChoice::PositionError) | None, None, Some(e), None) => {
+            Some(Stop::position_error(e))
+        }
+        (Some(DetectorChoice::MomentumObserver) | None, None, None, Some(o)) => {
+            Some(Stop::momentum_observer(o))
+        }
+        (Some(DetectorChoice::MomentumObserver), None, None, None) => Some(
+            Stop::momentum_observer(hpea_impact::DEFAULT_OBSERVER_THRESHOLD_NM),
+        ),
+        (Some(DetectorChoice::Force), None, None, None) => {
             return Err(Failure::input(
-                "--stop-threshold-n and --stop-position-error-m: choose one collision detector (force or position error)",
+                "--detector force needs its threshold: --stop-threshold-n N (there is no default)",
             ))
         }
-        (Some(f), None) => Some(hpea_impact::ProtectiveStopParams::force(f)),
-        (None, Some(e)) => Some(hpea_impact::ProtectiveStopParams::position_error(e)),
-        (None, None) => None,
+        (Some(DetectorChoice::PositionError), None, None, None) => {
+            return Err(Failure::input(
+                "--detector position-error needs its threshold: --stop-position-error-m M (there is no default)",
+            ))
+        }
+        (None, None, None, None) => None,
+        _ => {
+            return Err(Failure::input(
+                "--detector names another detector than the threshold given (--stop-threshold-n: force, --stop-position-error-m: position-error, --stop-observer-threshold-nm: momentum-observer)",
+            ))
+        }
     };
     if let Some(d) = detector {
         let s = stop.get_or_insert_with(|| d.clone());
         s.threshold_n = d.threshold_n;
         s.position_error_threshold_m = d.position_error_threshold_m;
+        s.observer_threshold_nm = d.observer_threshold_nm;
+    }
+    if let (None, Some(c)) = (stop.as_ref(), args.stop_category) {
+        *stop = Some(Stop::with_category(category(c)));
     }
     let Some(s) = stop.as_mut() else {
-        if args.reaction_time.is_some() || args.after_stop.is_some() {
+        if args.reaction_time.is_some()
+            || args.after_stop.is_some()
+            || args.observer_gain.is_some()
+            || args.stop_deceleration.is_some()
+        {
             return Err(Failure::input(
-                "--reaction-time and --after-stop need a collision detector: --stop-threshold-n N or --stop-position-error-m M (or a [stop] section in the scenario)",
+                "--reaction-time, --after-stop, --observer-gain and --stop-deceleration need a protective stop: --detector, --stop-category, --stop-threshold-n N or --stop-position-error-m M (or a [stop] section in the scenario)",
             ));
         }
         return Ok(());
     };
+    if let Some(c) = args.stop_category {
+        s.category = Some(category(c));
+    }
+    if let Some(g) = args.observer_gain {
+        s.observer_gain_per_s = g;
+    }
+    if let Some(a) = args.stop_deceleration {
+        s.deceleration_rad_per_s2 = a;
+    }
     if let Some(v) = args.reaction_time {
         s.reaction_time_s = v;
     }
@@ -714,6 +810,14 @@ fn apply_stop_overrides(
         };
     }
     Ok(())
+}
+
+fn category(c: CategoryChoice) -> hpea_impact::StopCategory {
+    match c {
+        CategoryChoice::Zero => hpea_impact::StopCategory::Zero,
+        CategoryChoice::One => hpea_impact::StopCategory::One,
+        CategoryChoice::Two => hpea_impact::StopCategory::Two,
+    }
 }
 
 fn write_report(scenario: &Scenario, out: &Path, pdf: bool) -> Result<ExitCode, Failure> {

@@ -106,6 +106,10 @@ struct ResultJson<'a> {
     stop_time_s: Option<f64>,
     peak_force_after_stop_n: Option<f64>,
     after_stop: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    detector: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stop_category: Option<u8>,
     iso15066: IsoJson<'a>,
     /// The limit set of the verdict: name, version, source, SHA-256.
     limits: hpea_iso15066::LimitSetId,
@@ -158,6 +162,8 @@ fn result_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ResultJson<'a>
         stop_time_s: r.stop_time_s,
         peak_force_after_stop_n: r.peak_force_after_stop_n,
         after_stop: r.after_stop.map(|a| a.name()),
+        detector: r.detector.map(|d| d.name()),
+        stop_category: r.stop_category.map(u8::from),
         iso15066: IsoJson {
             body_region: f.body_region().as_str(),
             contact_type: f.contact_type().as_str(),
@@ -421,10 +427,13 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
             let clamp = run.assessment.clamping.as_ref();
             let _ = writeln!(
                 out,
-                "stop ({}): detected at {:.1} ms, effective at {:.1} ms ({}), peak after {:.2} N, force left {:.2} N: clamping check {} (limit {})",
+                "stop ({}): {} detector, detected at {:.1} ms, effective at {:.1} ms ({}{}), peak after {:.2} N, force left {:.2} N: clamping check {} (limit {})",
                 r.actuator,
+                r.detector.map_or("-", |d| d.name()),
                 td * 1e3,
                 ts * 1e3,
+                r.stop_category
+                    .map_or(String::new(), |c| format!("category {}, ", u8::from(c))),
                 r.after_stop.map_or("-", |a| a.name()),
                 r.peak_force_after_stop_n.unwrap_or(f64::NAN),
                 r.final_force_n,
@@ -436,9 +445,17 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
         } else if let Some(td) = r.detection_time_s {
             let _ = writeln!(
                 out,
-                "stop ({}): detected at {:.1} ms; the observation ended before it took effect",
+                "stop ({}): {} detector, detected at {:.1} ms; the observation ended before it took effect",
                 r.actuator,
+                r.detector.map_or("-", |d| d.name()),
                 td * 1e3
+            );
+        } else if let Some(d) = r.detector {
+            let _ = writeln!(
+                out,
+                "stop ({}): {} detector, never fired during the observation",
+                r.actuator,
+                d.name()
             );
         }
     }

@@ -9,6 +9,7 @@ pub mod estimator;
 pub mod experiment;
 pub mod identify;
 pub mod inverse_valve;
+pub mod observer;
 pub mod signal;
 pub mod trajectory;
 
@@ -18,3 +19,4 @@ pub use estimator::{EstimatorParams, PayloadEstimate};
 pub use experiment::{pressure_tracking, track, ClosedLoop, Mode, TrackingOptions, TrackingResult};
 pub use hpea_plant::ChamberGroup;
 pub use identify::{identify_valves, IdentificationMethod, IdentificationParams, ValveModels};
+pub use observer::MomentumObserver;

@@ -28,10 +28,12 @@ use hpea_contact::ContactModel;
 use hpea_control::trajectory::Setpoint;
 use std::collections::BTreeMap;
 
-use hpea_control::{ControlError, Controller, ControllerParams, IdentificationParams, ValveModels};
+use hpea_control::{
+    ControlError, Controller, ControllerParams, IdentificationParams, MomentumObserver, ValveModels,
+};
 use hpea_impact::{
     simulate, Actuator, AfterStop, ContactPointModel, ImpactError, ImpactParams, ImpactResult,
-    Observation, RunOptions, SettledBy, Settling, SimulationError, Simulator, Trace,
+    Observation, RunOptions, SettledBy, Settling, SimulationError, Simulator, StopCategory, Trace,
 };
 use hpea_plant::{Inputs, JointContact, Plant, PlantError, PlantParams};
 use serde::{Deserialize, Serialize};
@@ -158,6 +160,27 @@ pub struct FullImpactResult {
     pub measured_approach_speed_m_per_s: f64,
     /// Contact-point quantities of the air: the locked-valve stiffness at the impact state.
     pub effective_air_stiffness_n_per_m: Option<f64>,
+    /// With a venting stop (category 0 or 1, or `after = "vent"`): the time from the
+    /// start of venting until the pneumatic torque has fallen to 5 % of its value then,
+    /// set by the exhaust valves' flow (ISO 6358); `None` if it did not within the
+    /// observation, or nothing vented.
+    pub vent_time_s: Option<f64>,
+    /// With a momentum-observer stop: the observer's estimate and the true contact torque at
+    /// every controller sample from contact onset.
+    #[serde(skip)]
+    pub observer_trace: Option<ObserverTrace>,
+}
+
+/// The momentum observer against the truth, one row per controller sample.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ObserverTrace {
+    /// Time of the sample from contact onset.
+    pub time_s: Vec<f64>,
+    /// The observer's external-torque estimate `r` at the sample, N m.
+    pub estimate_nm: Vec<f64>,
+    /// The true external (contact) torque `-F_i d_i`, averaged over the sample interval
+    /// that ends at this sample (zero at the first row), N m.
+    pub contact_torque_nm: Vec<f64>,
 }
 
 /// The plant parameters for the impact: the scenario's HPEA plant with the impact's payload.
@@ -198,6 +221,21 @@ pub struct PreparedImpact {
     impact_angle_rad: f64,
     actuator: Actuator,
     params: ImpactParams,
+    observer: Option<MomentumObserver>,
+    motor_torque_nm: f64,
+}
+
+/// The momentum observer of a stop that asks for one (`stop.observer_threshold_nm`).
+fn observer_for(
+    impact: &ImpactParams,
+    ctrl: &Controller,
+    plant: &PlantParams,
+) -> Option<MomentumObserver> {
+    impact
+        .stop
+        .as_ref()
+        .filter(|s| s.effective_observer_threshold_nm().is_some())
+        .map(|s| MomentumObserver::new(s.observer_gain_per_s, ctrl, plant))
 }
 
 /// Runs the approach of the full model up to contact onset.
@@ -257,11 +295,19 @@ pub fn prepare(
     let settle_n = (full.settle_s / period).round() as i64;
     let max_t = full.accel_s + 3.0 * full.approach_s + 1.0;
     let max_n = ((max_t + full.settle_s) / period).round() as i64;
+    // The momentum observer runs from the start, so its transient is over at contact.
+    let mut observer = observer_for(impact, &ctrl, &plant_params);
+    let mut tau_m = 0.0;
     for k in 0..max_n {
         let t = (k - settle_n) as f64 * period;
         let sp = approach.at(t);
         let sensed = plant.sense();
+        let before_observer = (observer.clone(), tau_m);
+        if let Some(o) = observer.as_mut() {
+            o.update(&sensed, tau_m);
+        }
         let cmd = ctrl.update(&sp, &sensed);
+        tau_m = cmd.desired_motor_torque_nm;
         let before = plant.clone();
         let before_ctrl = ctrl.clone();
         plant.set_inputs(cmd.inputs());
@@ -278,6 +324,8 @@ pub fn prepare(
                 impact_angle_rad: theta_c,
                 actuator,
                 params: impact.clone(),
+                observer: before_observer.0,
+                motor_torque_nm: before_observer.1,
             });
         }
         if v == 0.0 && t >= 0.0 {
@@ -289,7 +337,10 @@ pub fn prepare(
         let mut p = Plant::at_rest(&plant_params, theta_c)?;
         p.set_contact(Some(contact));
         let c = Controller::new(&ctrl_params, &plant_params, valves.clone().into_array())?;
+        let observer = observer_for(impact, &c, &plant_params);
         return Ok(PreparedImpact {
+            observer,
+            motor_torque_nm: 0.0,
             plant: p,
             controller: c,
             approach: Approach {
@@ -349,6 +400,18 @@ impl PreparedImpact {
         let mut detection: Option<f64> = None;
         let mut stop_at: Option<f64> = None;
         let mut frozen: Option<(f64, AfterStop)> = None;
+        let mut observer = self.observer.clone();
+        let mut tau_m = self.motor_torque_nm;
+        let mut observer_trace = observer.as_ref().map(|_| ObserverTrace::default());
+        let mut torque_sum = 0.0_f64;
+        let category = stop.and_then(|s| s.category);
+        let decel = stop.map_or(1.0, |s| s.deceleration_rad_per_s2);
+        // (time, desired angle, desired velocity) when the stop took effect.
+        let mut stop_motion: Option<(f64, f64, f64)> = None;
+        let mut theta_d_rate = self.approach.at(self.onset_s).velocity_rad_per_s;
+        // (time venting began, pneumatic torque then) and the vent time.
+        let mut venting: Option<(f64, f64)> = None;
+        let mut vent_time: Option<f64> = None;
         let mut peak_after = 0.0_f64;
         let mut saturated = false;
         let mut theta_d = self.approach.at(self.onset_s).angle_rad;
@@ -398,39 +461,107 @@ impl PreparedImpact {
                     }
                 }
             }
-            if let (Some(s), None) = (stop, detection) {
+            // What the sensors read at this sample (a copy: the plant's own reading below
+            // draws the same noise).
+            let sensed_now = (observer.is_some() || (stop.is_some() && detection.is_none()))
+                .then(|| plant.clone().sense());
+            let estimate = match (observer.as_mut(), sensed_now.as_ref()) {
+                (Some(o), Some(sn)) => Some(o.update(sn, tau_m)),
+                _ => None,
+            };
+            if let (Some(tr), Some(r)) = (observer_trace.as_mut(), estimate) {
+                tr.time_s.push(t);
+                tr.estimate_nm.push(r);
+                tr.contact_torque_nm.push(if k == 0 {
+                    0.0
+                } else {
+                    torque_sum / steps as f64
+                });
+            }
+            torque_sum = 0.0;
+            if let (Some(s), None, Some(sn)) = (stop, detection, sensed_now.as_ref()) {
                 // The position error the controller sees: sensed angle against the
                 // desired one, at the contact point.
-                let sensed = plant.clone().sense().theta_rad;
-                if s.fires(f_now, d_i * (sensed - theta_d)) {
+                let sensed = sn.theta_rad;
+                if s.fires(f_now, d_i * (sensed - theta_d))
+                    || estimate.is_some_and(|r| s.observer_fires(r))
+                {
                     detection = Some(t);
                     let samples = (s.reaction_time_s / period - 1e-9).ceil().max(0.0);
                     stop_at = Some(t + samples * period);
                 }
             }
             if frozen.is_none() && stop_at.is_some_and(|ts| t >= ts - 1e-12) {
-                frozen = Some((theta_d, stop.map_or(AfterStop::Track, |s| s.after)));
+                let after = stop.map_or(AfterStop::Track, |s| s.after);
+                // A stop category states its final reaction: 0 and 1 remove power (vent,
+                // or lock the chambers with `after = "hold"`), 2 keeps it.
+                let after = match category {
+                    None => after,
+                    Some(StopCategory::Two) => AfterStop::Track,
+                    Some(_) if after == AfterStop::Hold => AfterStop::Hold,
+                    Some(_) => AfterStop::Vent,
+                };
+                frozen = Some((theta_d, after));
+                stop_motion = Some((t, theta_d, theta_d_rate));
                 peak_after = f_now;
             }
-            let inputs = match frozen {
-                None => {
+            // Categories 1 and 2: the desired motion decelerates to rest first; at rest,
+            // category 2 holds the rest angle (track), category 1 removes power.
+            let decel_sp = match (category, stop_motion) {
+                (Some(StopCategory::One | StopCategory::Two), Some((t0, th0, w0))) => {
+                    let tau = t - t0;
+                    let t_rest = w0.abs() / decel;
+                    let a = -decel * w0.signum();
+                    if tau < t_rest {
+                        Some(Setpoint {
+                            angle_rad: th0 + w0 * tau + 0.5 * a * tau * tau,
+                            velocity_rad_per_s: w0 + a * tau,
+                            acceleration_rad_per_s2: a,
+                        })
+                    } else {
+                        if let Some((th, _)) = frozen.as_mut() {
+                            *th = th0 + w0 * t_rest + 0.5 * a * t_rest * t_rest;
+                        }
+                        None
+                    }
+                }
+                _ => None,
+            };
+
+            let (inputs, motor_nm) = match (frozen, decel_sp) {
+                (Some(_), Some(sp)) => {
+                    theta_d = sp.angle_rad;
+                    let cmd = ctrl.update(&sp, &plant.sense());
+                    (cmd.inputs(), cmd.desired_motor_torque_nm)
+                }
+                (None, _) => {
                     let sp = self.approach.at(self.onset_s + t);
                     theta_d = sp.angle_rad;
+                    theta_d_rate = sp.velocity_rad_per_s;
                     let cmd = ctrl.update(&sp, &plant.sense());
                     saturated |= cmd.desired_motor_torque_nm.abs()
                         >= plant.params().motor.peak_torque_nm - 1e-12;
-                    cmd.inputs()
+                    (cmd.inputs(), cmd.desired_motor_torque_nm)
                 }
-                Some((th, AfterStop::Track)) => {
+                (Some((th, AfterStop::Track)), None) => {
                     let cmd = ctrl.update(&Setpoint::at_rest(th), &plant.sense());
-                    cmd.inputs()
+                    (cmd.inputs(), cmd.desired_motor_torque_nm)
                 }
-                Some((_, AfterStop::Hold)) => Inputs {
-                    shut_all_valves: true,
-                    ..Default::default()
-                },
-                Some((_, AfterStop::Vent)) => Inputs::default(),
+                (Some((_, AfterStop::Hold)), None) => (
+                    Inputs {
+                        shut_all_valves: true,
+                        ..Default::default()
+                    },
+                    0.0,
+                ),
+                (Some((_, AfterStop::Vent)), None) => {
+                    if venting.is_none() {
+                        venting = Some((t, plant.outputs().pneumatic_torque_nm));
+                    }
+                    (Inputs::default(), 0.0)
+                }
             };
+            tau_m = motor_nm;
             plant.set_inputs(inputs);
             for j in 0..steps {
                 plant.step();
@@ -438,6 +569,12 @@ impl PreparedImpact {
                 let tn = n as f64 * dt;
                 let x = d_i * (plant.state().theta_rad - theta_c);
                 let f = plant.outputs().contact_force_n;
+                torque_sum -= f * d_i;
+                if let (Some((t0, tau0)), None) = (venting, vent_time) {
+                    if plant.outputs().pneumatic_torque_nm.abs() <= 0.05 * tau0.abs() {
+                        vent_time = Some(tn - t0);
+                    }
+                }
                 run_min = run_min.min(f);
                 run_max = run_max.max(f);
                 if x > 0.0 {
@@ -543,6 +680,8 @@ impl PreparedImpact {
             stop_time_s: frozen.and(stop_at),
             peak_force_after_stop_n: frozen.map(|_| peak_after),
             after_stop: frozen.map(|(_, a)| a),
+            detector: stop.and_then(|s| s.detector()),
+            stop_category: category,
             model,
             trace,
         };
@@ -551,6 +690,8 @@ impl PreparedImpact {
             result,
             measured_approach_speed_m_per_s: self.measured_speed_m_per_s,
             effective_air_stiffness_n_per_m: Some(k_joint / (d_i * d_i)),
+            vent_time_s: vent_time,
+            observer_trace,
         })
     }
 }
@@ -582,6 +723,8 @@ fn electric(
     Ok(FullImpactResult {
         measured_approach_speed_m_per_s: impact.simulation.speed_m_per_s,
         effective_air_stiffness_n_per_m: None,
+        vent_time_s: None,
+        observer_trace: None,
         result,
     })
 }

@@ -41,6 +41,8 @@ pub use hpea_contact::{ContactDamping, ContactModel};
 pub use model::{Actuator, ContactPointModel};
 pub use params::{
     AfterStop, AirStiffnessModel, Detector, ImpactParams, InitialState, ProtectiveStopParams,
+    StopCategory, DEFAULT_OBSERVER_GAIN_PER_S, DEFAULT_OBSERVER_THRESHOLD_NM,
+    DEFAULT_STOP_DECELERATION_RAD_PER_S2,
 };
 pub use settle::{Observation, SettledBy, Settling, SettlingParams};
 pub use sim::{simulate, simulate_all, ImpactResult, RunOptions, Trace};

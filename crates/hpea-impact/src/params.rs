@@ -74,6 +74,89 @@ pub enum Detector {
     /// the full model), reaches `position_error_threshold_m`: what a robot without a force
     /// sensor can see.
     PositionError,
+    /// The generalized-momentum observer (De Luca and Mattone 2005,
+    /// `hpea_control::MomentumObserver`) on the joint's own signals: fires when the
+    /// magnitude of its external-torque estimate reaches `observer_threshold_nm`. Full model
+    /// only (the lumped models have no joint signals to observe).
+    MomentumObserver,
+}
+
+impl Detector {
+    /// Kebab-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Force => "force",
+            Detector::PositionError => "position-error",
+            Detector::MomentumObserver => "momentum-observer",
+        }
+    }
+}
+
+/// Stop categories of IEC 60204-1 (9.2.2), as a protective stop's reaction (`category = 0`,
+/// `1` or `2` in `[stop]`; full model only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "u8", into = "u8")]
+pub enum StopCategory {
+    /// Category 0, an uncontrolled stop: power removed at once. The motor is off (braked);
+    /// the valves vent both chamber groups (`after = "vent"`, the default for a category;
+    /// the force decays as fast as the exhaust valves' ISO 6358 flow lets the air out) or
+    /// lock the chambers (`after = "hold"`: all valves shut, the force held).
+    Zero,
+    /// Category 1: a controlled deceleration of the desired motion at
+    /// `deceleration_rad_per_s2` to rest, then power removed as in category 0 (vent, or
+    /// lock with `after = "hold"`).
+    One,
+    /// Category 2: the same controlled deceleration, then rest with power kept: the
+    /// controllers hold the rest position.
+    Two,
+}
+
+impl TryFrom<u8> for StopCategory {
+    type Error = String;
+    fn try_from(v: u8) -> Result<Self, String> {
+        match v {
+            0 => Ok(StopCategory::Zero),
+            1 => Ok(StopCategory::One),
+            2 => Ok(StopCategory::Two),
+            _ => Err(format!(
+                "stop.category = {v}: allowed are 0, 1, 2 (IEC 60204-1)"
+            )),
+        }
+    }
+}
+
+impl From<StopCategory> for u8 {
+    fn from(c: StopCategory) -> u8 {
+        match c {
+            StopCategory::Zero => 0,
+            StopCategory::One => 1,
+            StopCategory::Two => 2,
+        }
+    }
+}
+
+/// Gain `K_O` of the momentum observer when `observer_gain_per_s` is not stated: 50 1/s
+/// (a time constant of 20 ms, 20 controller samples).
+pub const DEFAULT_OBSERVER_GAIN_PER_S: f64 = 50.0;
+
+/// Threshold of the momentum observer when a stop asks for it without stating one (a stop
+/// category alone, or `--detector momentum-observer`): 1 N m at the joint, 1.4 N at the
+/// paper's 0.7 m contact distance. Before contact the paper's arm approaching at 0.25 m/s
+/// shows a residual of about 0.03 N m (model and sensor-lag errors), so 1 N m is some 30
+/// times that; the observer then detects the head 5 ms after contact onset (validation
+/// case `observer-detection-time`).
+pub const DEFAULT_OBSERVER_THRESHOLD_NM: f64 = 1.0;
+
+/// Deceleration of the stop categories 1 and 2 when `deceleration_rad_per_s2` is not
+/// stated: 10 rad/s^2 (the approach speed of 0.36 rad/s at 0.25 m/s stops in 36 ms).
+pub const DEFAULT_STOP_DECELERATION_RAD_PER_S2: f64 = 10.0;
+
+fn default_observer_gain_per_s() -> f64 {
+    DEFAULT_OBSERVER_GAIN_PER_S
+}
+
+fn default_deceleration_rad_per_s2() -> f64 {
+    DEFAULT_STOP_DECELERATION_RAD_PER_S2
 }
 
 /// Reaction time of a protective stop when `reaction_time_s` is not stated: 10 ms.
@@ -102,6 +185,22 @@ pub struct ProtectiveStopParams {
     /// error at the contact point reaches this.
     #[serde(default)]
     pub position_error_threshold_m: Option<f64>,
+    /// Momentum-observer detector: fires at the first controller sample at which the
+    /// magnitude of the observer's external-torque estimate reaches this (N m at the
+    /// joint). Full model only.
+    #[serde(default)]
+    pub observer_threshold_nm: Option<f64>,
+    /// The observer's gain `K_O` (default [`DEFAULT_OBSERVER_GAIN_PER_S`]).
+    #[serde(default = "default_observer_gain_per_s")]
+    pub observer_gain_per_s: f64,
+    /// The stop category (IEC 60204-1: 0, 1 or 2; none: the reaction is `after` alone, as
+    /// before). Full model only.
+    #[serde(default)]
+    pub category: Option<StopCategory>,
+    /// Deceleration of the desired motion in categories 1 and 2 (default
+    /// [`DEFAULT_STOP_DECELERATION_RAD_PER_S2`]).
+    #[serde(default = "default_deceleration_rad_per_s2")]
+    pub deceleration_rad_per_s2: f64,
     /// Time from detection until the stop takes effect (rounded up to a controller sample;
     /// default [`DEFAULT_REACTION_TIME_S`]).
     #[serde(default = "default_reaction_time_s")]
@@ -119,6 +218,7 @@ impl ProtectiveStopParams {
             position_error_threshold_m: None,
             reaction_time_s: DEFAULT_REACTION_TIME_S,
             after: AfterStop::Track,
+            ..Self::none()
         }
     }
 
@@ -129,41 +229,130 @@ impl ProtectiveStopParams {
             position_error_threshold_m: Some(threshold_m),
             reaction_time_s: DEFAULT_REACTION_TIME_S,
             after: AfterStop::Track,
+            ..Self::none()
         }
     }
 
-    /// The detector, when exactly one threshold is stated.
-    pub fn detector(&self) -> Option<Detector> {
-        match (self.threshold_n, self.position_error_threshold_m) {
-            (Some(_), None) => Some(Detector::Force),
-            (None, Some(_)) => Some(Detector::PositionError),
+    /// A stop with no detector (invalid until one is set), the default reaction time and
+    /// gains, `track` after the stop, no category.
+    fn none() -> Self {
+        ProtectiveStopParams {
+            threshold_n: None,
+            position_error_threshold_m: None,
+            observer_threshold_nm: None,
+            observer_gain_per_s: DEFAULT_OBSERVER_GAIN_PER_S,
+            category: None,
+            deceleration_rad_per_s2: DEFAULT_STOP_DECELERATION_RAD_PER_S2,
+            reaction_time_s: DEFAULT_REACTION_TIME_S,
+            after: AfterStop::Track,
+        }
+    }
+
+    /// A stop of `category` with no detector stated: the momentum observer at
+    /// [`DEFAULT_OBSERVER_THRESHOLD_NM`] detects.
+    pub fn with_category(category: StopCategory) -> Self {
+        ProtectiveStopParams {
+            category: Some(category),
+            ..Self::none()
+        }
+    }
+
+    /// A momentum-observer detector at `threshold_nm` (joint torque), the default gain and
+    /// reaction time, `track` after the stop.
+    pub fn momentum_observer(threshold_nm: f64) -> Self {
+        ProtectiveStopParams {
+            observer_threshold_nm: Some(threshold_nm),
+            ..Self::none()
+        }
+    }
+
+    /// The observer's threshold in force: the stated `observer_threshold_nm`, or
+    /// [`DEFAULT_OBSERVER_THRESHOLD_NM`] for a stop that states a category and no detector
+    /// (the ideal force sensor is never the default).
+    pub fn effective_observer_threshold_nm(&self) -> Option<f64> {
+        match (
+            self.threshold_n,
+            self.position_error_threshold_m,
+            self.observer_threshold_nm,
+        ) {
+            (_, _, Some(t)) => Some(t),
+            (None, None, None) if self.category.is_some() => Some(DEFAULT_OBSERVER_THRESHOLD_NM),
             _ => None,
         }
+    }
+
+    /// The detector, when exactly one threshold is stated (or none with a category: the
+    /// momentum observer at its default threshold).
+    pub fn detector(&self) -> Option<Detector> {
+        match (
+            self.threshold_n,
+            self.position_error_threshold_m,
+            self.effective_observer_threshold_nm(),
+        ) {
+            (Some(_), None, None) => Some(Detector::Force),
+            (None, Some(_), None) => Some(Detector::PositionError),
+            (None, None, Some(_)) => Some(Detector::MomentumObserver),
+            _ => None,
+        }
+    }
+
+    /// Whether the momentum observer fires for this external-torque estimate.
+    pub fn observer_fires(&self, external_torque_estimate_nm: f64) -> bool {
+        self.effective_observer_threshold_nm()
+            .is_some_and(|t| external_torque_estimate_nm.abs() >= t)
+    }
+
+    /// Whether the stop needs the full model (a momentum observer or a stop category).
+    pub fn needs_full_model(&self) -> bool {
+        self.effective_observer_threshold_nm().is_some() || self.category.is_some()
     }
 
     /// Checks the stop: exactly one detector with a finite threshold > 0, and a reaction
     /// time in [0, 10] s. Fields are named as in a scenario's `[stop]` section.
     pub fn validate(&self) -> Result<Detector, ImpactError> {
-        let detector = match (self.threshold_n, self.position_error_threshold_m) {
-            (Some(f), None) => {
+        let given = [
+            self.threshold_n.is_some(),
+            self.position_error_threshold_m.is_some(),
+            self.observer_threshold_nm.is_some(),
+        ]
+        .iter()
+        .filter(|&&g| g)
+        .count();
+        let detector = match (
+            self.threshold_n,
+            self.position_error_threshold_m,
+            self.effective_observer_threshold_nm(),
+        ) {
+            (Some(f), None, None) => {
                 positive("stop.threshold_n", f)?;
                 Detector::Force
             }
-            (None, Some(e)) => {
+            (None, Some(e), None) => {
                 positive("stop.position_error_threshold_m", e)?;
                 Detector::PositionError
             }
-            (given, _) => return Err(ImpactError::invalid(
+            (None, None, Some(r)) => {
+                positive("stop.observer_threshold_nm", r)?;
+                Detector::MomentumObserver
+            }
+            _ => return Err(ImpactError::invalid(
                 "stop",
-                if given.is_some() {
-                    "two detectors (threshold_n and position_error_threshold_m)"
+                if given > 1 {
+                    "two detectors (more than one of threshold_n, position_error_threshold_m, observer_threshold_nm)"
                 } else {
                     "no detector"
                 },
-                "exactly one detector: threshold_n (force, N) or position_error_threshold_m (m)",
+                "exactly one detector: threshold_n (force, N), position_error_threshold_m (m) or observer_threshold_nm (momentum observer, N m)",
             )),
         };
         within("stop.reaction_time_s", self.reaction_time_s, 0.0, 10.0)?;
+        within(
+            "stop.observer_gain_per_s",
+            self.observer_gain_per_s,
+            1e-3,
+            1e4,
+        )?;
+        positive("stop.deceleration_rad_per_s2", self.deceleration_rad_per_s2)?;
         Ok(detector)
     }
 
@@ -772,6 +961,41 @@ mod stop_tests {
         let mut p = ImpactParams::paper();
         p.stop = Some(none);
         assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn the_momentum_observer_is_a_third_detector_and_the_default_of_a_category() {
+        let o = ProtectiveStopParams::momentum_observer(2.0);
+        assert_eq!(o.validate(), Ok(Detector::MomentumObserver));
+        assert!(o.observer_fires(-2.0) && !o.observer_fires(1.99));
+        assert!(
+            !o.fires(1e9, 1e9),
+            "the observer ignores force and position error"
+        );
+        let mut two = ProtectiveStopParams::force(10.0);
+        two.observer_threshold_nm = Some(1.0);
+        assert!(two
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("two detectors"));
+        // A category alone: the observer at its default threshold, never the force sensor.
+        let c = ProtectiveStopParams::with_category(StopCategory::One);
+        assert_eq!(c.validate(), Ok(Detector::MomentumObserver));
+        assert_eq!(
+            c.effective_observer_threshold_nm(),
+            Some(DEFAULT_OBSERVER_THRESHOLD_NM)
+        );
+        let mut bad = o.clone();
+        bad.observer_gain_per_s = 0.0;
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("stop.observer_gain_per_s"));
+        assert!(StopCategory::try_from(3).unwrap_err().contains("0, 1, 2"));
+        assert_eq!(StopCategory::try_from(2), Ok(StopCategory::Two));
+        assert_eq!(u8::from(StopCategory::One), 1);
     }
 
     #[test]

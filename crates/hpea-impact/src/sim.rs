@@ -174,6 +174,12 @@ pub struct ImpactResult {
     pub peak_force_after_stop_n: Option<f64>,
     /// What the actuators did after the stop.
     pub after_stop: Option<AfterStop>,
+    /// The protective stop's collision detector (None: no stop configured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detector: Option<crate::Detector>,
+    /// The stop category (IEC 60204-1) of the stop, when one was stated.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop_category: Option<crate::StopCategory>,
     /// The contact-point model the run used (Table 2 quantities).
     pub model: ContactPointModel,
     /// The time trace, when asked for.
@@ -470,6 +476,13 @@ pub fn simulate(
     options: RunOptions,
 ) -> Result<ImpactResult, ImpactError> {
     let model = ContactPointModel::new(params, actuator)?;
+    if let Some(c) = params.stop.as_ref().and_then(|s| s.category) {
+        return Err(ImpactError::invalid(
+            "stop.category",
+            u8::from(c),
+            "none in the lumped model (and the electric actuator, whose full model is the lumped one): stop categories 0-2 need the full HPEA model, --model full with --actuator pneumatic or hybrid; the lumped model reacts as stop.after says",
+        ));
+    }
     let sim = &params.simulation;
     let dt = sim.dt_s;
     let v0 = sim.speed_m_per_s;
@@ -615,6 +628,7 @@ pub fn simulate(
     // Protective stop: detection at a sample, effect a whole number of samples later.
     let stop = params.stop.as_ref();
     let mut detection_time: Option<f64> = None;
+    let mut observer_nm = 0.0_f64;
     let mut stop_step: Option<u64> = None;
     let mut stopped_at: Option<(f64, AfterStop)> = None; // (frozen x_d, reaction)
                                                          // Settling (crate::settle): the candidate window of the stationary and separated tests.
@@ -650,8 +664,16 @@ pub fn simulate(
             if let Some(e) = non_finite(&st, t) {
                 return Err(e);
             }
+            // The momentum observer of the lumped model: with its exact model and
+            // noise-free signals, De Luca and Mattone's residual is the first-order lag
+            // `r' = K_O (tau_ext - r)` of the external (contact) torque `F_i d_i`,
+            // discretised exactly for a torque held over the sample.
+            if let Some(p) = stop.filter(|p| p.effective_observer_threshold_nm().is_some()) {
+                let g = 1.0 - (-p.observer_gain_per_s * sim.controller_period_s).exp();
+                observer_nm += g * (st.ev.f_i * model.contact_distance_m - observer_nm);
+            }
             if let (Some(p), None) = (stop, detection_time) {
-                if p.fires(st.ev.f_i, st.x_r - (x_d0 + v0 * t)) {
+                if p.fires(st.ev.f_i, st.x_r - (x_d0 + v0 * t)) || p.observer_fires(observer_nm) {
                     detection_time = Some(t);
                     let samples = (p.reaction_time_s / sim.controller_period_s - 1e-9)
                         .ceil()
@@ -960,6 +982,8 @@ pub fn simulate(
         stop_time_s: stopped_at.map(|_| stop_step.unwrap_or(0) as f64 * dt),
         peak_force_after_stop_n: stopped_at.map(|_| peak_after_stop),
         after_stop: stopped_at.map(|(_, a)| a),
+        detector: params.stop.as_ref().and_then(|s| s.detector()),
+        stop_category: None,
         model,
         trace,
     })

@@ -86,6 +86,11 @@ pub enum Check {
     ForceDelay,
     /// With a protective stop: final force over the peak force.
     StopFinalOverPeak,
+    /// Momentum observer: largest difference from the ideal observer's response to the true
+    /// contact torque, over the largest contact torque.
+    ObserverEstimateError,
+    /// Momentum observer at its default threshold: detection time from contact onset (s).
+    ObserverDetectionTime,
     /// Full model at zero speed: peak force against the friction compensator's bound.
     FullZeroSpeed,
     /// Full model at a tiny speed: final force against the quasi-static force.

@@ -214,6 +214,8 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         Check::AirLockedValve => full_impact::air_locked_valve(),
         Check::ForceDelay => full_impact::force_delay(),
         Check::StopFinalOverPeak => stop::stop_final_over_peak(case),
+        Check::ObserverEstimateError => stop::observer_estimate_error(case),
+        Check::ObserverDetectionTime => stop::observer_detection_time(case),
         Check::FullZeroSpeed => full_impact::full_zero_speed(case),
         Check::FullQuasiStatic => full_impact::full_quasi_static(case),
         Check::FullDtHalving => full_impact::full_dt_halving(case),
