@@ -73,6 +73,9 @@ enum Command {
     PressureTrack(commands::pressure_track::PressureArgs),
     /// Identify the effective air stiffness and force delay of the full plant.
     IdentifyAir(commands::identify_air::AirArgs),
+    /// Monte Carlo over the spread of the real machine: tracking RMSE, impact peak and
+    /// verdict per sample, percentiles with plots.
+    Robustness(Box<commands::robustness::RobustnessArgs>),
     /// Sweep speeds x contact points x payloads x body regions in parallel.
     Sweep(Box<sweep::SweepArgs>),
     /// Join the outputs of sharded sweeps.
@@ -386,6 +389,9 @@ fn main() -> ExitCode {
         }
         Some(Command::IdentifyAir(args)) => {
             commands::identify_air::identify(&args).map(|()| ExitCode::SUCCESS)
+        }
+        Some(Command::Robustness(args)) => {
+            commands::robustness::robustness(&args).map(|()| ExitCode::SUCCESS)
         }
         Some(Command::Sweep(args)) => sweep::sweep(&args),
         Some(Command::Merge(args)) => sweep::merge(&args),
@@ -821,6 +827,12 @@ fn category(c: CategoryChoice) -> hpea_impact::StopCategory {
 }
 
 fn write_report(scenario: &Scenario, out: &Path, pdf: bool) -> Result<ExitCode, Failure> {
+    if let Some(p) = scenario.report.percentile {
+        return Err(Failure::input(format!(
+            "invalid value for `report.percentile`: {} (allowed: none in `hpea report`, which does not run the Monte Carlo yet: take the verdict at a percentile with `hpea robustness`)",
+            hpea_fmt::short(p)
+        )));
+    }
     let progress = |step: &str| eprintln!("report: {step}");
     let written = hpea_report::write_report(scenario, out, &progress).map_err(|e| match e {
         hpea_report::ReportError::Input(m) => Failure::input(m),

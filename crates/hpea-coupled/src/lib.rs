@@ -24,6 +24,8 @@
 
 #![warn(missing_docs)]
 
+pub mod robustness;
+
 use hpea_contact::ContactModel;
 use hpea_control::trajectory::Setpoint;
 use std::collections::BTreeMap;

@@ -420,6 +420,9 @@ pub struct ReportSection {
     /// Closed-loop tracking runs of the full HPEA to include (Table 5 trajectories), each
     /// with the pneumatic-only and the hybrid actuator.
     pub tracking: Vec<hpea_control::trajectory::TrajectoryKind>,
+    /// The percentile (in (0, 100]) of the Monte Carlo samples at which `hpea robustness`
+    /// takes the impact verdict (default there: 95).
+    pub percentile: Option<f64>,
 }
 
 /// The file layout; flattened sections of `ImpactParams` (serde's `flatten` cannot be
@@ -574,6 +577,17 @@ impl Scenario {
         scenario.validated_params()?;
         scenario.validated_hpea()?;
         scenario.contact_surface()?;
+        if let Some(p) = scenario.report.percentile {
+            if !(p.is_finite() && p > 0.0 && p <= 100.0) {
+                return Err(ScenarioError::InvalidHpea {
+                    origin: origin.to_string(),
+                    message: format!(
+                        "[report] {}",
+                        ImpactError::invalid("report.percentile", p, "a number in (0, 100]")
+                    ),
+                });
+            }
+        }
         Ok(scenario)
     }
 

@@ -70,6 +70,8 @@ pub enum Check {
     NoisyValvePredictionRatio,
     /// Table 5 tracking with valve models from a noisy identification: the worst RMSE ratio.
     NoisyTrackingRatio,
+    /// `hpea robustness`: the same seed gives the same numbers on one and on two threads.
+    MonteCarloReproducible,
     /// Full-model peak force (the lumped one in the detail).
     FullPeakForce,
     /// Full-model first-contact peak.

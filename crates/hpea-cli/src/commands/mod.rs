@@ -4,6 +4,7 @@
 pub mod identify_air;
 pub mod identify_valves;
 pub mod pressure_track;
+pub mod robustness;
 pub mod track;
 
 use std::path::PathBuf;

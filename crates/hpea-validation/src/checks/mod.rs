@@ -207,6 +207,7 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         Check::ValveFitRmse => tracking::valve_fit_rmse(case),
         Check::NoisyValveFitRatio | Check::NoisyValvePredictionRatio => noisy::fit_ratio(case),
         Check::NoisyTrackingRatio => noisy::tracking_ratio(case),
+        Check::MonteCarloReproducible => noisy::monte_carlo_reproducible(case),
         Check::FullPeakForce | Check::FullFirstContactPeakForce => full_impact::full_peak(case),
         Check::FullElectricHighest => full_impact::full_electric_highest(case),
         Check::AirLockedVsLinearised => full_impact::air_locked_vs_linearised(),

@@ -109,3 +109,52 @@ pub(crate) fn tracking_ratio(case: &Case) -> Result<Value, String> {
         ),
     ))
 }
+
+/// `Check::MonteCarloReproducible`: two samples of `hpea robustness`'s Monte Carlo (the
+/// paper's scenario, hybrid, trajectory 3) on one and on two threads, twice from the same
+/// seed: every draw, tracking RMSE and peak force bit for bit the same, and another seed
+/// draws other factors.
+pub(crate) fn monte_carlo_reproducible(_case: &Case) -> Result<Value, String> {
+    use hpea_coupled::robustness::{draw, monte_carlo, Nominal, Spread};
+    let clean = hpea_setup()?;
+    let impact = hpea_impact::ImpactParams::paper();
+    let impact_plant = hpea_coupled::impact_plant(&impact, &clean.plant);
+    let nominal = Nominal {
+        plant: clean.plant.clone(),
+        controller: clean.controller.clone(),
+        impact,
+        full: Default::default(),
+        tracking_valves: clean.valves.clone(),
+        impact_valves: identify_valves(&impact_plant, &Default::default())
+            .map_err(|e| e.to_string())?,
+        trajectory: TrajectoryKind::MulticycloidalFast,
+        actuator: hpea_impact::Actuator::Hybrid,
+    };
+    let spread = Spread::default();
+    let key = |threads: usize| -> Result<Vec<(u64, u64, u64)>, String> {
+        Ok(monte_carlo(&nominal, &spread, 2026, 2, Some(threads))
+            .map_err(|e| e.to_string())?
+            .iter()
+            .map(|r| {
+                (
+                    r.draw.friction.to_bits(),
+                    r.tracking_rmse_deg.map_or(0, f64::to_bits),
+                    r.impact.as_ref().map_or(0, |i| i.peak_force_n.to_bits()),
+                )
+            })
+            .collect())
+    };
+    let (one, two) = (key(1)?, key(2)?);
+    let other = draw(2027, 0, &spread).friction.to_bits() != one[0].0;
+    let same = one == two && one.iter().all(|k| k.1 != 0 && k.2 != 0);
+    Ok(Value::Bool(
+        same && other,
+        format!(
+            "seed 2026, 2 samples: 1 and 2 threads {} ({:?}); seed 2027 draws other factors: {other}",
+            if one == two { "identical" } else { "DIFFER" },
+            one.iter()
+                .map(|k| (f64::from_bits(k.1), f64::from_bits(k.2)))
+                .collect::<Vec<_>>()
+        ),
+    ))
+}

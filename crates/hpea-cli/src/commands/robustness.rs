@@ -1,0 +1,275 @@
+//! `hpea robustness`: Monte Carlo over the spread of the real machine (issue 14): per sample
+//! the tracking RMSE, the full-model impact peak and its ISO/TS 15066 verdict; the
+//! percentiles p50, p95, p99 with plots; the impact verdict at a chosen percentile.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use hpea_coupled::robustness::{monte_carlo, percentile, Nominal, SampleResult, Spread};
+use hpea_impact::Actuator;
+use hpea_iso15066::Outcome;
+
+use crate::Failure;
+
+#[derive(Args)]
+pub struct RobustnessArgs {
+    /// Scenario file (TOML): [plant], [controller], [identification], [full], the impact
+    /// and the check; `[report] percentile` sets the verdict's percentile.
+    scenario: Option<PathBuf>,
+    /// Number of samples.
+    #[arg(long, default_value_t = 20)]
+    samples: u64,
+    /// Seed of the draws (ChaCha8; sample i uses stream i).
+    #[arg(long, default_value_t = 15066)]
+    seed: u64,
+    /// Worker threads [default: one per core]; the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// pneumatic or hybrid (the full model).
+    #[arg(long, default_value = "hybrid")]
+    actuator: String,
+    /// Table 5 trajectory tracked by every sample.
+    #[arg(long, default_value = "multicycloidal-fast")]
+    trajectory: String,
+    /// The percentile at which the impact verdict is taken [default: the scenario's
+    /// `[report] percentile`, else 95].
+    #[arg(long, allow_hyphen_values = true)]
+    percentile: Option<f64>,
+    /// Output directory: samples.csv, summary.json, percentiles.svg.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+fn parse<T: serde::de::DeserializeOwned>(
+    field: &str,
+    v: &str,
+    allowed: &str,
+) -> Result<T, Failure> {
+    serde_json::from_value(serde_json::Value::String(v.to_string())).map_err(|_| {
+        Failure::input(format!(
+            "invalid value for `{field}`: {v} (allowed: {allowed})"
+        ))
+    })
+}
+
+/// The sample verdicts in severity order, then the peak: the verdict at the nearest-rank
+/// percentile `p` is one at least `p` % of the samples are no worse than.
+fn verdict_at(samples: &[(Outcome, f64)], p: f64) -> Outcome {
+    let mut v = samples.to_vec();
+    v.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let rank = ((p / 100.0) * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1].0
+}
+
+/// Runs `hpea robustness`.
+pub fn robustness(args: &RobustnessArgs) -> Result<(), Failure> {
+    let scenario = super::load_scenario(&args.scenario)?;
+    scenario.validated_params().map_err(Failure::input)?;
+    let h = scenario.validated_hpea().map_err(Failure::input)?;
+    let actuator: Actuator = parse("--actuator", &args.actuator, "pneumatic, hybrid")?;
+    if !actuator.is_pneumatic() {
+        return Err(Failure::input(format!(
+            "invalid value for `--actuator`: {} (allowed: pneumatic, hybrid: the Monte Carlo runs the full HPEA model)",
+            args.actuator
+        )));
+    }
+    let trajectory = parse(
+        "--trajectory",
+        &args.trajectory,
+        "sine-0.5hz, sine-1hz, multicycloidal-fast, multicycloidal-slow-step",
+    )?;
+    let p = args
+        .percentile
+        .or(scenario.report.percentile)
+        .unwrap_or(95.0);
+    if !(p.is_finite() && p > 0.0 && p <= 100.0) {
+        return Err(Failure::input(format!(
+            "invalid value for `--percentile`: {} (allowed: a number in (0, 100])",
+            hpea_fmt::short(p)
+        )));
+    }
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(Failure::input(format!(
+            "--out {}: exists and is not a directory",
+            args.out.display()
+        )));
+    }
+    let spread = Spread::default();
+    spread.validate().map_err(Failure::input)?;
+    if !(1..=1_000_000).contains(&args.samples) {
+        return Err(Failure::input(format!(
+            "invalid value for `--samples`: {} (allowed: 1 to 1000000)",
+            args.samples
+        )));
+    }
+    if args.threads.is_some_and(|t| !(1..=1024).contains(&t)) {
+        return Err(Failure::input(format!(
+            "invalid value for `--threads`: {} (allowed: 1 to 1024)",
+            args.threads.unwrap_or(0)
+        )));
+    }
+    eprintln!("robustness: identifying the nominal valve models");
+    let tracking_valves =
+        hpea_control::identify_valves(&h.plant, &h.identification).map_err(Failure::input)?;
+    let impact_plant = hpea_coupled::impact_plant(&scenario.params, &h.plant);
+    let impact_valves =
+        hpea_control::identify_valves(&impact_plant, &h.identification).map_err(Failure::input)?;
+    let nominal = Nominal {
+        plant: h.plant.clone(),
+        controller: h.controller.clone(),
+        impact: scenario.params.clone(),
+        full: h.full.clone(),
+        tracking_valves,
+        impact_valves,
+        trajectory,
+        actuator,
+    };
+    eprintln!(
+        "robustness: {} samples, seed {}, {} threads",
+        args.samples,
+        args.seed,
+        args.threads.map_or("all".to_string(), |t| t.to_string())
+    );
+    let results = monte_carlo(&nominal, &spread, args.seed, args.samples, args.threads)
+        .map_err(Failure::input)?;
+    let verdicts: Vec<Outcome> = results
+        .iter()
+        .map(|r| match &r.impact {
+            Some(imp) if r.error.is_none() => scenario
+                .assess(imp)
+                .map(|a| a.contact_verdict())
+                .unwrap_or(Outcome::Error),
+            _ => Outcome::Error,
+        })
+        .collect();
+    write_outputs(args, &results, &verdicts, p, actuator)
+}
+
+fn write_outputs(
+    args: &RobustnessArgs,
+    results: &[SampleResult],
+    verdicts: &[Outcome],
+    p: f64,
+    actuator: Actuator,
+) -> Result<(), Failure> {
+    let io = |what: &str, e: &dyn std::fmt::Display| {
+        Failure::output(format!(
+            "cannot write {}: {e}",
+            args.out.join(what).display()
+        ))
+    };
+    std::fs::create_dir_all(&args.out).map_err(|e| io("", &e))?;
+    let mut csv = String::from(
+        "sample,friction,inertia,payload,valve_conductance,critical_pressure_ratio,dead_volume,supply_pressure,pressure_noise_pa,tracking_rmse_deg,peak_force_n,settled,verdict,error\n",
+    );
+    let mut rmse = Vec::new();
+    let mut peaks = Vec::new();
+    let mut ranked = Vec::new();
+    for (r, v) in results.iter().zip(verdicts) {
+        let d = &r.draw;
+        let peak = r.impact.as_ref().map(|i| i.peak_force_n);
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            d.index,
+            d.friction,
+            d.inertia,
+            d.payload,
+            d.valve_conductance,
+            d.critical_pressure_ratio,
+            d.dead_volume,
+            d.supply_pressure,
+            d.pressure_noise_pa,
+            r.tracking_rmse_deg.map_or(String::new(), |x| x.to_string()),
+            peak.map_or(String::new(), |x| x.to_string()),
+            r.impact.as_ref().is_some_and(|i| i.settled),
+            v,
+            r.error.as_deref().unwrap_or("").replace('"', "'")
+        );
+        if let Some(x) = r.tracking_rmse_deg {
+            rmse.push(x);
+        }
+        if let Some(x) = peak {
+            peaks.push(x);
+        }
+        ranked.push((*v, peak.unwrap_or(f64::INFINITY)));
+    }
+    std::fs::write(args.out.join("samples.csv"), csv).map_err(|e| io("samples.csv", &e))?;
+    let pct = |v: &[f64]| -> serde_json::Value {
+        serde_json::json!({
+            "p50": percentile(v, 50.0),
+            "p95": percentile(v, 95.0),
+            "p99": percentile(v, 99.0),
+            "count": v.len(),
+        })
+    };
+    let at = verdict_at(&ranked, p);
+    let failed = results.iter().filter(|r| r.error.is_some()).count();
+    let summary = serde_json::json!({
+        "samples": results.len(),
+        "seed": args.seed,
+        "actuator": actuator.name(),
+        "trajectory": args.trajectory,
+        "spread": Spread::default(),
+        "distributions": "every factor uniform in [1 - f, 1 + f]; sensor noise uniform in [0, max_pressure_noise_pa]; controller model and valve models nominal",
+        "tracking_rmse_deg": pct(&rmse),
+        "peak_force_n": pct(&peaks),
+        "failed_samples": failed,
+        "verdict_percentile": p,
+        "verdict": at,
+        "verdict_note": format!("the impact verdict at the {p}th percentile (nearest rank, samples ordered by verdict severity, then peak force): at least {p} % of the samples are no worse; a sample whose run failed counts as ERROR"),
+    });
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| io("summary.json", &e))?;
+    std::fs::write(args.out.join("summary.json"), text + "\n")
+        .map_err(|e| io("summary.json", &e))?;
+    // The empirical distributions, sorted, against the percentile of each sample.
+    let cdf = |v: &[f64], label: &str| {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let n = s.len() as f64;
+        let x: Vec<f64> = (1..=s.len()).map(|k| 100.0 * k as f64 / n).collect();
+        hpea_plot::Panel {
+            y_label: label.to_string(),
+            x_label: "percentile of the samples (%)".to_string(),
+            lines: vec![super::line(label, &x, s, (31, 119, 180), false)],
+        }
+    };
+    let mut panels = Vec::new();
+    if !rmse.is_empty() {
+        panels.push(cdf(&rmse, "tracking RMSE (deg)"));
+    }
+    if !peaks.is_empty() {
+        panels.push(cdf(&peaks, "impact peak force (N)"));
+    }
+    if !panels.is_empty() {
+        let svg = hpea_plot::render_svg(&panels, "Monte Carlo: sorted samples")
+            .map_err(|e| io("percentiles.svg", &e))?;
+        std::fs::write(args.out.join("percentiles.svg"), svg)
+            .map_err(|e| io("percentiles.svg", &e))?;
+    }
+    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+    outln!(
+        "hpea robustness: {} samples, seed {}, {}, trajectory {}\n\
+         tracking RMSE deg   p50 {}  p95 {}  p99 {}\n\
+         impact peak N       p50 {}  p95 {}  p99 {}\n\
+         failed samples      {}\n\
+         impact verdict at the {}th percentile: {}\n\
+         files: {}",
+        results.len(),
+        args.seed,
+        actuator.name(),
+        args.trajectory,
+        f(percentile(&rmse, 50.0)),
+        f(percentile(&rmse, 95.0)),
+        f(percentile(&rmse, 99.0)),
+        f(percentile(&peaks, 50.0)),
+        f(percentile(&peaks, 95.0)),
+        f(percentile(&peaks, 99.0)),
+        failed,
+        p,
+        at,
+        args.out.display()
+    );
+    Ok(())
+}
