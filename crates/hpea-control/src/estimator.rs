@@ -156,8 +156,7 @@ pub fn estimate_payload(
     )?;
     let period = ctrl.params().period_s;
     let n = (test.duration_s() / period).round() as usize;
-    let area = plant.chamber_area_m2();
-    let rp = plant.params().cylinders.pinion_radius_m;
+    let geometry = plant.params().cylinders.rack_and_pinion();
     let map = plant.motor_map().clone();
     let (mut theta, mut dp, mut motor, mut vel_d) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -175,7 +174,7 @@ pub fn estimate_payload(
     let torque: Vec<f64> = crate::signal::undo_first_order_filter(&dp, tau_filter, period)
         .iter()
         .zip(&motor)
-        .map(|(p, m)| rp * area * p + m)
+        .map(|(p, m)| geometry.torque_nm(*p, 0.0) + m)
         .collect();
 
     // Zero-phase moving average, then central second difference.

@@ -433,28 +433,10 @@ pub fn pressure_tracking(
     for k in 0..n {
         let t = k as f64 * period;
         let s = plant.sense();
-        let sensed = if group == ChamberGroup::Cg1 {
-            s.p1_pa
-        } else {
-            s.p2_pa
-        };
+        let sensed = group.pick(s.p1_pa, s.p2_pa);
         let u = ctrl.pressure_only_update(idx, fig8_desired_pressure(t), sensed, theta);
         saturated |= u <= 0.0 || u >= 1.0;
-        plant.set_inputs(if group == ChamberGroup::Cg1 {
-            Inputs {
-                duty_cg1: u,
-                duty_cg2: 0.0,
-                motor_command_v: 0.0,
-                ..Default::default()
-            }
-        } else {
-            Inputs {
-                duty_cg1: 0.0,
-                duty_cg2: u,
-                motor_command_v: 0.0,
-                ..Default::default()
-            }
-        });
+        plant.set_inputs(Inputs::one_group(group, u));
         plant.advance(steps)?;
         let t_end = t + period;
         let (pd, _, _) = fig8_desired_pressure(t_end);

@@ -41,6 +41,21 @@ pub struct Inputs {
     pub shut_all_valves: bool,
 }
 
+impl Inputs {
+    /// Duty `duty` on `group`'s supply valve (its exhaust gets `1 - duty`), the other group
+    /// vented (duty 0), the motor off: how the valve identification and the pressure
+    /// experiments drive one chamber group.
+    pub fn one_group(group: crate::ChamberGroup, duty: f64) -> Inputs {
+        let (duty_cg1, duty_cg2) = group.pick((duty, 0.0), (0.0, duty));
+        Inputs {
+            duty_cg1,
+            duty_cg2,
+            motor_command_v: 0.0,
+            ..Default::default()
+        }
+    }
+}
+
 /// A constrained body (the head) in contact with the link's cover at `distance_m` from the
 /// axis: the cover touches it when the link reaches `surface_angle_rad`; the penetration is
 /// `d_i (theta - theta_s)` along the arc (small-displacement) and the contact torque
@@ -297,13 +312,19 @@ impl Plant {
     }
 
     /// Reads the sensors: encoder quantised to whole counts, pressures through the 95 Hz
-    /// filter plus optional noise.
+    /// filter plus optional noise (`sensors.pressure_noise_pa`, seeded) and quantisation
+    /// (`sensors.pressure_resolution_pa`).
     pub fn sense(&mut self) -> Sensed {
         let q = self.encoder_step_rad;
         let (mut p1, mut p2) = self.filtered;
         if let Some((rng, normal)) = self.noise.as_mut() {
             p1 += normal.sample(rng);
             p2 += normal.sample(rng);
+        }
+        let res = self.p.sensors.pressure_resolution_pa;
+        if res > 0.0 {
+            p1 = (p1 / res).round() * res;
+            p2 = (p2 / res).round() * res;
         }
         Sensed {
             theta_rad: (self.state.theta_rad / q).round() * q,

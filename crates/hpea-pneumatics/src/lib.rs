@@ -43,6 +43,14 @@ pub fn chamber_group_area_m2(bore_m: f64, rod_diameter_m: f64) -> f64 {
     4.0 * a_p - 2.0 * a_r
 }
 
+/// The bore that gives a chamber group the area `area_m2` with rods of `rod_diameter_m`:
+/// eq. 2 solved for the bore, `A_p = (A_g + 2 A_r) / 4`.
+pub fn bore_for_chamber_group_area_m(area_m2: f64, rod_diameter_m: f64) -> f64 {
+    let a_r = std::f64::consts::PI * 0.25 * rod_diameter_m * rod_diameter_m;
+    let a_p = 0.25 * (area_m2 + 2.0 * a_r);
+    (4.0 * a_p / std::f64::consts::PI).sqrt()
+}
+
 /// The chamber groups on the rack and pinion: what turns pressures into torque (eq. 2) and
 /// the arm angle into volumes (eq. 7).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -191,6 +199,13 @@ mod tests {
             (k - k_fd).abs() < 1e-6 * k,
             "K = {k}, finite difference {k_fd}"
         );
+    }
+
+    #[test]
+    fn bore_for_area_inverts_eq_2() {
+        let rod = 0.3125 * 0.0254;
+        let bore = bore_for_chamber_group_area_m(0.0022, rod);
+        assert!((chamber_group_area_m2(bore, rod) - 0.0022).abs() < 1e-15);
     }
 
     #[test]

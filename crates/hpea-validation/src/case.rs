@@ -64,6 +64,14 @@ pub enum Check {
     PressureMaxError,
     /// Inverse valve fit RMSE (% of the duty range) of a chamber group.
     ValveFitRmse,
+    /// Noisy `windowed-fit` identification: its fit RMSE over the noise-free fit's.
+    NoisyValveFitRatio,
+    /// Noisy against noise-free `windowed-fit` models on the same noise-free samples.
+    NoisyValvePredictionRatio,
+    /// Table 5 tracking with valve models from a noisy identification: the worst RMSE ratio.
+    NoisyTrackingRatio,
+    /// `hpea robustness`: the same seed gives the same numbers on one and on two threads.
+    MonteCarloReproducible,
     /// Full-model peak force (the lumped one in the detail).
     FullPeakForce,
     /// Full-model first-contact peak.
@@ -80,6 +88,11 @@ pub enum Check {
     ForceDelay,
     /// With a protective stop: final force over the peak force.
     StopFinalOverPeak,
+    /// Momentum observer: largest difference from the ideal observer's response to the true
+    /// contact torque, over the largest contact torque.
+    ObserverEstimateError,
+    /// Momentum observer at its default threshold: detection time from contact onset (s).
+    ObserverDetectionTime,
     /// Full model at zero speed: peak force against the friction compensator's bound.
     FullZeroSpeed,
     /// Full model at a tiny speed: final force against the quasi-static force.
@@ -173,6 +186,8 @@ pub struct Case {
     pub length_m: Option<f64>,
     /// For contact-pressure cases: the contact modulus `E*` of the pair.
     pub contact_modulus_pa: Option<f64>,
+    /// For noisy-identification cases: the pressure noise (1 sigma).
+    pub pressure_noise_pa: Option<f64>,
 }
 
 fn yes() -> bool {

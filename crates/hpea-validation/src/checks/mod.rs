@@ -6,6 +6,7 @@ pub(crate) mod closed_form;
 pub(crate) mod fig7;
 pub(crate) mod full_impact;
 pub(crate) mod hertz;
+pub(crate) mod noisy;
 pub(crate) mod stop;
 pub(crate) mod sweep;
 pub(crate) mod table2;
@@ -204,6 +205,9 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
             tracking::pressure(case)
         }
         Check::ValveFitRmse => tracking::valve_fit_rmse(case),
+        Check::NoisyValveFitRatio | Check::NoisyValvePredictionRatio => noisy::fit_ratio(case),
+        Check::NoisyTrackingRatio => noisy::tracking_ratio(case),
+        Check::MonteCarloReproducible => noisy::monte_carlo_reproducible(case),
         Check::FullPeakForce | Check::FullFirstContactPeakForce => full_impact::full_peak(case),
         Check::FullElectricHighest => full_impact::full_electric_highest(case),
         Check::AirLockedVsLinearised => full_impact::air_locked_vs_linearised(),
@@ -211,6 +215,8 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         Check::AirLockedValve => full_impact::air_locked_valve(),
         Check::ForceDelay => full_impact::force_delay(),
         Check::StopFinalOverPeak => stop::stop_final_over_peak(case),
+        Check::ObserverEstimateError => stop::observer_estimate_error(case),
+        Check::ObserverDetectionTime => stop::observer_detection_time(case),
         Check::FullZeroSpeed => full_impact::full_zero_speed(case),
         Check::FullQuasiStatic => full_impact::full_quasi_static(case),
         Check::FullDtHalving => full_impact::full_dt_halving(case),
