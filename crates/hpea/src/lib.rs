@@ -18,6 +18,7 @@
 //! | [`report`] | `hpea-report` | the safety sign-off report (HTML, JSON, CSV) |
 //! | [`validation`] | `hpea-validation` | the validation cases of `validation/cases.toml` |
 //! | [`plot`] | `hpea-plot` | the figures (plotters, SVG and PNG) |
+//! | [`robot`] | `hpea-robot` | robot arms from URDF: the mass matrix, point Jacobians and the reflected mass along a contact normal |
 //!
 //! # Example: the paper's Fig. 7 electric impact
 //!
@@ -113,6 +114,12 @@ pub mod validation {
 pub mod plot {
     //! The figures (`hpea-plot`).
     pub use hpea_plot::*;
+}
+
+pub mod robot {
+    //! Robot arms from URDF: the joint-space mass matrix, point Jacobians and the reflected
+    //! mass along a direction (`hpea-robot`).
+    pub use hpea_robot::*;
 }
 
 pub mod prelude {
