@@ -28,6 +28,7 @@ macro_rules! outln {
 mod commands;
 mod grid;
 mod output;
+mod robot;
 mod scene;
 mod sweep;
 
@@ -83,6 +84,8 @@ enum Command {
     Scene(scene::SceneArgs),
     /// Write the safety sign-off report (HTML with plots, JSON, CSV).
     Report(ReportArgs),
+    /// Robot arms from URDF: joints and masses, the reflected mass at a point.
+    Robot(robot::RobotArgs),
     /// Run every reference case under validation/ and compare with its tolerance.
     Validate {
         /// Output format.
@@ -347,6 +350,7 @@ fn main() -> ExitCode {
         Some(Command::MaxSpeed(args)) => sweep::max_speed(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Scene(args)) => scene::scene(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Report(args)) => report(&args),
+        Some(Command::Robot(args)) => robot::robot(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Validate { format }) => validate(format),
     };
     // What is still buffered must reach stdout too, or the run fails.
