@@ -44,4 +44,4 @@ pub use model::{
     Collision, Joint, JointKind, JointLimits, JointRole, Link, MassProperties, Payload, Robot,
     Shape,
 };
-pub use nalgebra::{DMatrix, Isometry3, Matrix3, Vector3};
+pub use nalgebra::{DMatrix, Isometry3, Matrix3, Point3, Vector3};

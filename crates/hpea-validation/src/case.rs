@@ -100,6 +100,16 @@ pub enum Check {
     /// Hertz sphere: mean pressure over a centred 1 cm^2 measuring area.
     #[serde(rename = "hertz-sphere-mean-over-1cm2")]
     HertzSphereMeanOver1cm2,
+    /// Reflected mass of a single link (URDF, hpea-robot) against `(I_c + m c^2) / d^2`.
+    ReflectedMassSingleLink,
+    /// Reflected mass at the tip of a planar two-link arm (URDF) at `q_rad` against the
+    /// textbook closed form of `M(q)` and `J(q)`.
+    ReflectedMassTwoLink,
+    /// Largest relative difference between `qdot^T M(q) qdot / 2` (CRBA) and the kinetic
+    /// energy from finite differences of the link poses, for a shipped robot (`robot`).
+    MassMatrixKineticEnergy,
+    /// Reflected mass of `robots/hpea-paper-arm.urdf` against eq. 30 (`hpea-impact`).
+    ReflectedMassPaperArm,
 }
 
 /// One-sided comparison for cases whose reference is a bound.
@@ -173,6 +183,10 @@ pub struct Case {
     pub length_m: Option<f64>,
     /// For contact-pressure cases: the contact modulus `E*` of the pair.
     pub contact_modulus_pa: Option<f64>,
+    /// For robot cases: the free joint positions.
+    pub q_rad: Option<Vec<f64>>,
+    /// For robot cases: a shipped robot under `robots/` (`ur5e`, `panda`).
+    pub robot: Option<String>,
 }
 
 fn yes() -> bool {

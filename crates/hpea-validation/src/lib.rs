@@ -20,6 +20,10 @@
 //! | `free-space-instability` | whether the linear pneumatic model's tracking error grows tenfold between the first and the last 0.5 s of a free-space run (`expected`) |
 //! | `hertz-sphere-contact-radius`, `hertz-sphere-peak-pressure`, `hertz-line-peak-pressure`, `hertz-sphere-mean-over-1cm2` | the contact-pressure model (`hpea_contact::pressure`) for `force_n`, `radius_m`, `length_m`, `contact_modulus_pa` |
 //! | `annex-a-reduced-mass`, `annex-a-max-speed`, `annex-a-energy` | ISO/TS 15066 Annex A formulas with the region's table data and transient force limit |
+//! | `reflected-mass-single-link` | reflected mass of one link from its URDF (`hpea-robot`); reference `(I_c + m c^2)/d^2` |
+//! | `reflected-mass-two-link` | reflected mass at the tip of a planar two-link URDF at `q_rad`; reference from the textbook `M(q)`, `J(q)` |
+//! | `mass-matrix-kinetic-energy` | largest relative difference between `qdot^T M qdot / 2` and the kinetic energy from finite differences of the link poses (`robot`) |
+//! | `reflected-mass-paper-arm` | `robots/hpea-paper-arm.urdf` at `d_i`; reference eq. 30 from `hpea-impact` |
 //!
 //! A case with `gate = false` is reported beside its reference but neither passes nor
 //! fails: the model is known to differ and `validation/README.md` says why.

@@ -6,6 +6,7 @@ pub(crate) mod closed_form;
 pub(crate) mod fig7;
 pub(crate) mod full_impact;
 pub(crate) mod hertz;
+pub(crate) mod robot;
 pub(crate) mod stop;
 pub(crate) mod sweep;
 pub(crate) mod table2;
@@ -220,6 +221,10 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         | Check::HertzLinePeakPressure
         | Check::HertzSphereMeanOver1cm2 => hertz::hertz(case),
         Check::MaxSpeedClosedForm => sweep::max_speed_closed_form(case),
+        Check::ReflectedMassSingleLink => robot::single_link(),
+        Check::ReflectedMassTwoLink => robot::two_link(case),
+        Check::MassMatrixKineticEnergy => robot::kinetic_energy(case),
+        Check::ReflectedMassPaperArm => robot::paper_arm(),
         Check::DtHalving => fig7::dt_halving(case),
         Check::Table2 => table2::table2(case),
         Check::AirStiffness => table2::air_stiffness(case),
