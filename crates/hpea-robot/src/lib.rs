@@ -27,6 +27,10 @@
 //! # Ok::<(), hpea_robot::RobotError>(())
 //! ```
 //!
+//! A motion is a [`Trajectory`] (the CSV `time_s, q1..qn` with the joint names in the
+//! header), linear in joint space between samples; [`Robot::point_velocity`] gives a point's
+//! velocity `J(q) qdot` on it.
+//!
 //! This crate does no I/O but [`Robot::load`] (the URDF file) and [`MeshLocator::resolve`]
 //! (whether a mesh file exists). Mass properties never need the meshes.
 
@@ -36,6 +40,7 @@ mod dynamics;
 mod error;
 mod mesh;
 mod model;
+mod trajectory;
 
 pub use dynamics::ReflectedMass;
 pub use error::RobotError;
@@ -45,3 +50,4 @@ pub use model::{
     Shape,
 };
 pub use nalgebra::{DMatrix, Isometry3, Matrix3, Point3, Vector3};
+pub use trajectory::Trajectory;

@@ -357,6 +357,22 @@ fn scan_joint_types(text: &str) -> Vec<(String, String)> {
     found
 }
 
+/// The index of `name` among `names`, or an error listing them.
+fn find_name<'a>(
+    what: &'static str,
+    name: &str,
+    names: impl Iterator<Item = &'a str> + Clone,
+) -> Result<usize, RobotError> {
+    names
+        .clone()
+        .position(|n| n == name)
+        .ok_or_else(|| RobotError::UnknownName {
+            what,
+            name: name.to_string(),
+            known: names.collect::<Vec<_>>().join(", "),
+        })
+}
+
 const KNOWN_TYPES: [&str; 4] = ["revolute", "continuous", "prismatic", "fixed"];
 
 impl Robot {
@@ -788,36 +804,12 @@ impl Robot {
 
     /// Index of the link called `name`.
     pub fn link_index(&self, name: &str) -> Result<usize, RobotError> {
-        self.links
-            .iter()
-            .position(|l| l.name == name)
-            .ok_or_else(|| RobotError::UnknownName {
-                what: "link",
-                name: name.to_string(),
-                known: self
-                    .links
-                    .iter()
-                    .map(|l| l.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        find_name("link", name, self.links.iter().map(|l| l.name.as_str()))
     }
 
     /// Index of the joint called `name`.
     pub fn joint_index(&self, name: &str) -> Result<usize, RobotError> {
-        self.joints
-            .iter()
-            .position(|j| j.name == name)
-            .ok_or_else(|| RobotError::UnknownName {
-                what: "joint",
-                name: name.to_string(),
-                known: self
-                    .joints
-                    .iter()
-                    .map(|j| j.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        find_name("joint", name, self.joints.iter().map(|j| j.name.as_str()))
     }
 
     /// The robot with `payload` rigidly attached to its link (mass properties combined).

@@ -1,0 +1,175 @@
+//! A joint trajectory: the free joints sampled over time (issue 10's CSV, `time_s, q1..qn`
+//! with the joint names in the header), and the velocities it implies.
+//!
+//! Between samples the motion is taken as linear in joint space (the interpolation a sampled
+//! CSV states nothing against): segment `k`, from sample `k` to `k + 1`, moves at the constant
+//! joint velocity `(q_{k+1} - q_k) / (t_{k+1} - t_k)`. A point's velocity on a segment is
+//! `J(q) qdot` (it varies along the segment with `q`; evaluate it where it is needed).
+
+use nalgebra::{DVector, Vector3};
+
+use crate::error::RobotError;
+use crate::model::Robot;
+
+/// The free joints of a robot sampled over time, in the robot's free-joint order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Sample times, strictly increasing, s.
+    pub time_s: Vec<f64>,
+    /// One configuration per sample, in the order of [`Robot::free_joints`].
+    pub q: Vec<Vec<f64>>,
+}
+
+fn bad(field: String, value: impl hpea_fmt::Shown, allowed: impl Into<String>) -> RobotError {
+    hpea_fmt::InvalidParameter::new(field, value, allowed).into()
+}
+
+impl Trajectory {
+    /// Parses the CSV text of a trajectory for `robot`: a header `time_s` followed by the
+    /// names of the robot's free joints (each exactly once, in any order; the columns are
+    /// reordered to the URDF's order), then one row per sample. At least two samples, times
+    /// finite and strictly increasing, every position finite and within its joint's limits.
+    /// `file` names the source in the messages.
+    pub fn from_csv_str(text: &str, robot: &Robot, file: &str) -> Result<Trajectory, RobotError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let free: Vec<String> = robot.free_joints().map(|j| j.name.clone()).collect();
+        let header = reader
+            .headers()
+            .map_err(|e| bad(format!("{file}: header"), e.to_string(), "a CSV header"))?
+            .clone();
+        let expected = format!("time_s, then the free joints {}", free.join(", "));
+        if header.get(0) != Some("time_s") {
+            return Err(bad(
+                format!("{file}: header column 1"),
+                header.get(0).unwrap_or("").to_string(),
+                expected,
+            ));
+        }
+        let mut column_of = vec![usize::MAX; free.len()];
+        for (c, name) in header.iter().enumerate().skip(1) {
+            let i = free.iter().position(|f| f == name).ok_or_else(|| {
+                bad(
+                    format!("{file}: header column {}", c + 1),
+                    name.to_string(),
+                    expected.clone(),
+                )
+            })?;
+            if column_of[i] != usize::MAX {
+                return Err(bad(
+                    format!("{file}: header column {}", c + 1),
+                    name.to_string(),
+                    format!("each free joint once ({expected})"),
+                ));
+            }
+            column_of[i] = c;
+        }
+        if let Some(i) = column_of.iter().position(|&c| c == usize::MAX) {
+            return Err(bad(
+                format!("{file}: header"),
+                format!("no column `{}`", free[i]),
+                expected,
+            ));
+        }
+        let free_index: Vec<usize> = robot.free.clone();
+        let mut time_s = Vec::new();
+        let mut q = Vec::new();
+        for (r, record) in reader.records().enumerate() {
+            let row = r + 2; // the header is line 1
+            let record = record
+                .map_err(|e| bad(format!("{file}: row {row}"), e.to_string(), "a CSV row"))?;
+            if record.len() != header.len() {
+                return Err(bad(
+                    format!("{file}: row {row}"),
+                    format!("{} columns", record.len()),
+                    format!("{} columns, as the header", header.len()),
+                ));
+            }
+            let number = |c: usize, name: &str| -> Result<f64, RobotError> {
+                let text = record.get(c).unwrap_or("");
+                text.parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        bad(
+                            format!("{file}: row {row}, {name}"),
+                            text.to_string(),
+                            "a finite number",
+                        )
+                    })
+            };
+            let t = number(0, "time_s")?;
+            if let Some(&prev) = time_s.last() {
+                if t <= prev {
+                    return Err(bad(
+                        format!("{file}: row {row}, time_s"),
+                        t,
+                        format!(
+                            "a time after the previous sample's {} s",
+                            hpea_fmt::short(prev)
+                        ),
+                    ));
+                }
+            }
+            let mut sample = Vec::with_capacity(free.len());
+            for (i, &c) in column_of.iter().enumerate() {
+                let v = number(c, &free[i])?;
+                robot.check_position(
+                    free_index[i],
+                    v,
+                    &format!("{file}: row {row}, {}", free[i]),
+                )?;
+                sample.push(v);
+            }
+            time_s.push(t);
+            q.push(sample);
+        }
+        if time_s.len() < 2 {
+            return Err(bad(
+                format!("{file}: rows"),
+                format!("{} samples", time_s.len()),
+                "at least two samples (a motion)",
+            ));
+        }
+        Ok(Trajectory { time_s, q })
+    }
+
+    /// The number of segments (samples - 1).
+    pub fn segments(&self) -> usize {
+        self.time_s.len().saturating_sub(1)
+    }
+
+    /// The constant joint velocity of segment `k` (from sample `k` to `k + 1`).
+    pub fn segment_velocity(&self, k: usize) -> Vec<f64> {
+        let dt = self.time_s[k + 1] - self.time_s[k];
+        self.q[k + 1]
+            .iter()
+            .zip(&self.q[k])
+            .map(|(b, a)| (b - a) / dt)
+            .collect()
+    }
+}
+
+impl Robot {
+    /// The linear velocity `J(q) qdot` (base frame) of the point `point_link_m` on `link`.
+    pub fn point_velocity(
+        &self,
+        q: &[f64],
+        qdot: &[f64],
+        link: &str,
+        point_link_m: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, RobotError> {
+        if qdot.len() != self.dof() || qdot.iter().any(|x| !x.is_finite()) {
+            return Err(bad(
+                "qdot".into(),
+                format!("{} values", qdot.len()),
+                format!("{} finite values", self.dof()),
+            ));
+        }
+        let j = self.point_jacobian(q, link, point_link_m)?;
+        Ok(j * DVector::from_column_slice(qdot))
+    }
+}
