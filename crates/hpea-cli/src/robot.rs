@@ -84,6 +84,16 @@ struct ReflectedArgs {
         required = true
     )]
     direction: Vec<f64>,
+    /// Rotor inertia reflected through the gear, added to a joint's diagonal of M(q),
+    /// NAME=VALUE in kg m^2 (kg for a prismatic joint), comma-separated or repeated. A URDF
+    /// cannot state it; without it a geared arm's reflected mass is underestimated.
+    #[arg(
+        long,
+        value_name = "NAME=KG_M2,..",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    armature: Vec<String>,
     /// Payload mass, kg (with --payload-link and --payload-com; a point mass).
     #[arg(long, value_name = "KG", allow_hyphen_values = true, requires_all = ["payload_link", "payload_com"])]
     payload_kg: Option<f64>,
@@ -108,17 +118,19 @@ pub fn robot(args: &RobotArgs) -> Result<(), Failure> {
     }
 }
 
-fn parse_locks(lock: &[String]) -> Result<Vec<(String, f64)>, Failure> {
-    lock.iter()
+/// `NAME=VALUE` pairs of the option `option`; `unit` says what VALUE is.
+fn parse_pairs(option: &str, items: &[String], unit: &str) -> Result<Vec<(String, f64)>, Failure> {
+    items
+        .iter()
         .map(|item| {
             let (name, value) = item.split_once('=').ok_or_else(|| {
                 Failure::input(format!(
-                    "invalid value for `--lock`: {item} (allowed: NAME=VALUE, e.g. finger_joint=0.04)"
+                    "invalid value for `{option}`: {item} (allowed: NAME=VALUE, VALUE {unit})"
                 ))
             })?;
             let v: f64 = value.trim().parse().map_err(|_| {
                 Failure::input(format!(
-                    "invalid value for `--lock {name}`: {value} (allowed: a number, rad or m)"
+                    "invalid value for `{option} {name}`: {value} (allowed: a number, {unit})"
                 ))
             })?;
             Ok((name.trim().to_string(), v))
@@ -140,7 +152,7 @@ fn vector(field: &str, v: &[f64]) -> Result<Vector3<f64>, Failure> {
 }
 
 fn load(file: &RobotFile) -> Result<Robot, Failure> {
-    let locks = parse_locks(&file.lock)?;
+    let locks = parse_pairs("--lock", &file.lock, "rad or m")?;
     let robot = Robot::load(&file.urdf, &locks).map_err(Failure::input)?;
     for w in &robot.warnings {
         eprintln!("warning: {w}");
@@ -297,6 +309,9 @@ fn reflected_mass(args: &ReflectedArgs) -> Result<(), Failure> {
     let point = vector("--point", &args.point)?;
     let direction = vector("--direction", &args.direction)?;
     let mut robot = load(&args.file)?;
+    for (joint, value) in parse_pairs("--armature", &args.armature, "kg m^2 or kg")? {
+        robot = robot.with_armature(&joint, value).map_err(Failure::input)?;
+    }
     let mut payload_json = Value::Null;
     if let (Some(kg), Some(link), Some(com)) =
         (args.payload_kg, &args.payload_link, &args.payload_com)

@@ -16,7 +16,9 @@
 //! and `s_i . (p, L) = omega_i . L + v_i . p`. Locked and mimic joints are then eliminated
 //! through the selection `S` (`qdot_movable = S qdot_free`: a free joint's row is a unit row,
 //! a mimic joint's row its multiplier times its leader's row, a locked joint's row zero):
-//! `M(q) = S^T M_movable S`, `J(q) = J_movable S`.
+//! `M(q) = S^T M_movable S`, `J(q) = J_movable S`. A joint's armature (the rotor inertia
+//! reflected through its gear, [`Robot::with_armature`]) is added to its own diagonal of
+//! `M_movable` first.
 
 use nalgebra::{Cholesky, DMatrix, Isometry3, Matrix3, Matrix3xX, Unit, UnitQuaternion, Vector3};
 
@@ -209,6 +211,9 @@ impl Robot {
                     m_full[(b, a)] = value;
                 }
             }
+        }
+        for (a, &j) in self.movable.iter().enumerate() {
+            m_full[(a, a)] += self.joints[j].armature;
         }
         let s = self.selection();
         s.transpose() * m_full * s

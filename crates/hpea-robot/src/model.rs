@@ -216,6 +216,11 @@ pub struct Joint {
     pub limits: Option<JointLimits>,
     /// Free, locked, mimic or fixed.
     pub role: JointRole,
+    /// Inertia added to this joint's own diagonal of the mass matrix, kg m^2 (revolute) or
+    /// kg (prismatic): the motor rotor's inertia reflected through the gear, `I_rotor N^2`
+    /// ("armature"), which a URDF cannot state. Default 0; set it with
+    /// [`Robot::with_armature`].
+    pub armature: f64,
 }
 
 /// A collision shape as the URDF states it.
@@ -563,6 +568,7 @@ impl Robot {
                 origin: pose(&j.origin),
                 axis,
                 limits,
+                armature: 0.0,
                 role: if kind.is_movable() {
                     JointRole::Free { index: 0 }
                 } else {
@@ -821,6 +827,27 @@ impl Robot {
             .validate(&format!("payload on {}", payload.link))?;
         let mut out = self.clone();
         out.links[l].mass = out.links[l].mass.combined(&payload.mass);
+        Ok(out)
+    }
+
+    /// The robot with `armature` (kg m^2 for a revolute joint, kg for a prismatic one) added
+    /// to the diagonal of movable joint `joint` in the mass matrix: the drive's rotor inertia
+    /// reflected through its gear, `I_rotor N^2`. A URDF has no place for it, and for geared
+    /// arms it can dominate the reflected mass (the paper's electric actuator: 0.90 kg m^2 at
+    /// the output against the link's 0.068, Table 1-2), so a reflected mass from the URDF
+    /// alone underestimates the impact of such an arm. The diagonal term neglects the
+    /// rotor's gyroscopic coupling (the usual approximation, e.g. Featherstone 2008, 9.6).
+    pub fn with_armature(&self, joint: &str, armature: f64) -> Result<Robot, RobotError> {
+        let j = self.joint_index(joint)?;
+        if !self.joints[j].kind.is_movable() {
+            return Err(RobotError::Joint {
+                joint: joint.to_string(),
+                message: "is fixed: an armature needs a movable joint".into(),
+            });
+        }
+        let value = hpea_fmt::non_negative(&format!("armature of {joint}"), armature)?;
+        let mut out = self.clone();
+        out.joints[j].armature = value;
         Ok(out)
     }
 

@@ -127,6 +127,42 @@ fn paper_arm_urdf_equals_eq_30() {
 }
 
 #[test]
+fn the_paper_arm_with_the_motor_armature_equals_eq_30_for_the_electric_actuator() {
+    // The electric actuator's inertia at the output is 0.90 kg m^2 (Table 1); the URDF
+    // carries the pneumatic actuator's 0.018, so the armature adds the difference.
+    let params = hpea_impact::ImpactParams::paper();
+    let electric =
+        hpea_impact::ContactPointModel::new(&params, hpea_impact::Actuator::Electric).unwrap();
+    let extra = params.electric.actuator_inertia_kg_m2 - params.pneumatic.actuator_inertia_kg_m2;
+    let r = Robot::from_urdf_str(PAPER_ARM, &[])
+        .unwrap()
+        .with_armature("hpea_joint", extra)
+        .unwrap();
+    let d = params.simulation.contact_distance_m;
+    let m = r
+        .reflected_mass(
+            &[1.0],
+            "arm",
+            &Vector3::new(0.0, 0.0, -d),
+            &Vector3::new(1.0f64.cos(), 0.0, -1.0f64.sin()),
+        )
+        .unwrap();
+    assert!(
+        (m.reflected_mass_kg - electric.equivalent_mass_kg).abs() < 1e-12,
+        "{} {}",
+        m.reflected_mass_kg,
+        electric.equivalent_mass_kg
+    );
+    // Not on a fixed joint, not negative.
+    assert!(r.with_armature("output_to_arm", 0.1).is_err());
+    assert!(r
+        .with_armature("hpea_joint", -0.1)
+        .unwrap_err()
+        .to_string()
+        .contains("armature of hpea_joint"));
+}
+
+#[test]
 fn crba_equals_the_sum_over_bodies_for_the_shipped_arms() {
     let ur = Robot::from_urdf_str(UR5E, &[]).unwrap();
     let panda = Robot::from_urdf_str(PANDA, &[]).unwrap();
