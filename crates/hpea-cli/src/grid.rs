@@ -11,18 +11,9 @@ fn invalid(field: &str, value: &str, allowed: &str) -> SweepError {
     })
 }
 
-/// Parses `K/N` (1 <= K <= N).
+/// Parses `K/N` (1 <= K <= N): [`Shard::parse`].
 pub fn parse_shard(text: &str) -> Result<Shard, SweepError> {
-    let bad = || invalid("--shard", text, "K/N with 1 <= K <= N, e.g. 3/8");
-    let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let (k, n): (u64, u64) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || k == 0 || k > n {
-        return Err(bad());
-    }
-    Ok(Shard { k, n })
+    Shard::parse("--shard", text)
 }
 
 /// The number of values of an axis as [`parse_axis`] reads it, without expanding it: check

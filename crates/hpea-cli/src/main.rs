@@ -35,19 +35,15 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use hpea_impact::{
-    simulate, Actuator, AirStiffnessModel, ImpactParams, ImpactResult, InitialState, RunOptions,
-};
+use hpea_impact::{Actuator, AirStiffnessModel, ImpactParams, InitialState};
 use hpea_iso15066::{BodyRegion, ContactType, Outcome};
-use hpea_scenario::{Assessment, Scenario};
+use hpea_scenario::Scenario;
 
 /// Directory the default run writes to.
 const DEFAULT_OUT_DIR: &str = "hpea-out";
 /// Exit status of a run that completed and wrote its outputs but holds ERROR points (a
 /// simulation or check that failed: no verdict for those points).
 pub(crate) const EXIT_ERROR_POINTS: u8 = 3;
-/// Rows kept per actuator in traces written to CSV and plots.
-const TRACE_ROWS: usize = 20_000;
 
 #[derive(Parser)]
 #[command(
@@ -366,39 +362,7 @@ fn main() -> ExitCode {
     }
 }
 
-/// One actuator's run with its ISO/TS 15066 assessment.
-pub(crate) struct Evaluated {
-    pub result: ImpactResult,
-    pub assessment: Assessment,
-    /// `lumped` or `full`.
-    pub model: ModelChoice,
-    /// The linear spring (lumped) or the locked-valve stiffness at the impact (full).
-    pub effective_air_stiffness_n_per_m: Option<f64>,
-    /// `t_d` (lumped) or the identified 50 % delay of the delivered torque (full).
-    pub effective_delay_s: Option<f64>,
-    /// Contact-point speed when the cover touched.
-    pub measured_approach_speed_m_per_s: f64,
-    /// The same impact over the fixed window `simulation.window_s` (the paper comparison),
-    /// when asked for. Never the basis of the verdict.
-    pub window: Option<ImpactResult>,
-}
-
-impl Evaluated {
-    /// The verdict of force (peak and clamping) and pressure together; a pressure that is
-    /// not assessed adds nothing, and [`Evaluated::verdict_label`] says so.
-    pub fn verdict(&self) -> hpea_iso15066::Outcome {
-        self.assessment.contact_verdict()
-    }
-
-    /// The verdict with what it covers (`PASS (force only; ...)` without a contact surface).
-    pub fn verdict_label(&self) -> String {
-        hpea_sweep::verdict_label(
-            self.verdict(),
-            1,
-            u64::from(self.assessment.pressure.verdict.is_none()),
-        )
-    }
-}
+pub(crate) use hpea_scenario::run::Evaluated;
 
 /// Which impact model.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -410,18 +374,18 @@ pub(crate) enum ModelChoice {
     Full,
 }
 
-impl ModelChoice {
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            ModelChoice::Lumped => "lumped",
-            ModelChoice::Full => "full",
+impl From<ModelChoice> for hpea_scenario::run::ImpactModel {
+    fn from(m: ModelChoice) -> Self {
+        match m {
+            ModelChoice::Lumped => hpea_scenario::run::ImpactModel::Lumped,
+            ModelChoice::Full => hpea_scenario::run::ImpactModel::Full,
         }
     }
 }
 
 /// Runs every actuator observed until settled (the verdict) and, with `window`, again over
-/// the fixed window `simulation.window_s` (the paper comparison). Traces come from the
-/// settled run, or from the window run with `window_traces`.
+/// the fixed window `simulation.window_s` (the paper comparison): [`hpea_scenario::run::run_impacts`].
+/// Traces come from the settled run, or from the window run with `window_traces`.
 fn run_scenario(
     scenario: &Scenario,
     actuators: &[Actuator],
@@ -430,89 +394,13 @@ fn run_scenario(
     window: bool,
     window_traces: bool,
 ) -> Result<Vec<Evaluated>, Failure> {
-    scenario.validated_params().map_err(Failure::input)?;
-    let options = RunOptions {
-        record_trace: traces,
-        max_trace_rows: TRACE_ROWS,
+    let options = hpea_scenario::run::ImpactRunOptions {
+        traces,
+        model: model.into(),
+        window,
+        window_traces,
     };
-    let p = &scenario.params;
-    // A bad contact surface is bad input: rejected before anything is simulated.
-    scenario.contact_surface().map_err(Failure::input)?;
-    // The full model's valve models and air identification, once for all actuators.
-    let full = if model == ModelChoice::Full && actuators.iter().any(|a| a.is_pneumatic()) {
-        scenario.validated_hpea().map_err(Failure::input)?;
-        let h = &scenario.hpea;
-        let plant = hpea_coupled::impact_plant(p, &h.plant);
-        let valves =
-            hpea_control::identify_valves(&plant, &h.identification).map_err(Failure::input)?;
-        let air = hpea_coupled::identify_air(
-            &plant,
-            &h.controller,
-            &valves,
-            h.full.impact_angle_deg.to_radians(),
-            p.simulation.contact_distance_m,
-            5.0,
-        )
-        .map_err(Failure::input)?;
-        Some((plant, valves, air))
-    } else {
-        None
-    };
-    let mut windowed = p.clone();
-    windowed.simulation.observation = hpea_impact::Observation::Window;
-    let no_trace = RunOptions::default();
-    let run_one = |params: &ImpactParams, a: Actuator, options: RunOptions| {
-        Ok::<_, Failure>(match (&full, a.is_pneumatic()) {
-            (Some((plant, valves, air)), true) => {
-                let r = hpea_coupled::simulate_full(
-                    params,
-                    plant,
-                    &scenario.hpea.controller,
-                    &scenario.hpea.full,
-                    valves,
-                    a,
-                    options,
-                )
-                .map_err(Failure::input)?;
-                let speed = r.measured_approach_speed_m_per_s;
-                (
-                    r.result,
-                    r.effective_air_stiffness_n_per_m,
-                    air.delay_50_s,
-                    speed,
-                )
-            }
-            _ => {
-                let r = simulate(params, a, options).map_err(Failure::input)?;
-                let k = r.air_stiffness_n_per_m;
-                let d = r.model.force_delay_s;
-                (r, k, d, params.simulation.speed_m_per_s)
-            }
-        })
-    };
-    actuators
-        .iter()
-        .map(|&a| {
-            let settled_options = if window_traces { no_trace } else { options };
-            let (result, k_eff, delay, speed) = run_one(p, a, settled_options)?;
-            let window = if window {
-                let window_options = if window_traces { options } else { no_trace };
-                Some(run_one(&windowed, a, window_options)?.0)
-            } else {
-                None
-            };
-            let assessment = scenario.assess(&result).map_err(Failure::input)?;
-            Ok(Evaluated {
-                result,
-                assessment,
-                model,
-                effective_air_stiffness_n_per_m: k_eff,
-                effective_delay_s: delay,
-                measured_approach_speed_m_per_s: speed,
-                window,
-            })
-        })
-        .collect()
+    hpea_scenario::run::run_impacts(scenario, actuators, options).map_err(Failure::input)
 }
 
 fn default_run() -> Result<ExitCode, Failure> {

@@ -17,185 +17,11 @@ const PAPER_FIG7_PEAKS_N: [(Actuator, f64); 3] = [
     (Actuator::Hybrid, 29.9),
 ];
 
-#[derive(Serialize)]
-struct ClampingJson<'a> {
-    contact_type: &'a str,
-    force_n: f64,
-    limit_n: Option<f64>,
-    margin_n: Option<f64>,
-    verdict: &'a str,
-}
-
-#[derive(Serialize)]
-struct IsoJson<'a> {
-    body_region: &'a str,
-    contact_type: &'a str,
-    limit_n: Option<f64>,
-    margin_n: Option<f64>,
-    /// The worse of the peak check and, after a protective stop, the clamping check.
-    verdict: &'a str,
-    peak_verdict: &'a str,
-    note: Option<&'a str>,
-    clamping: Option<ClampingJson<'a>>,
-    pressure_checked: bool,
-    /// The pressure checked (null: not assessed, no contact surface).
-    peak_pressure_pa: Option<f64>,
-    pressure_limit_pa: Option<f64>,
-    pressure_margin_pa: Option<f64>,
-    /// The pressure check alone (null: not assessed, never a pass).
-    pressure_verdict: Option<&'a str>,
-    /// `peak` or `mean-over-1cm2`.
-    pressure_measure: &'a str,
-    contact_surface: &'a str,
-    pressure_note: Option<&'a str>,
-    /// The verdict with what it covers (`PASS (force only; ...)`).
-    verdict_label: String,
-}
-
-#[derive(Serialize)]
-struct WindowJson {
-    window_s: f64,
-    peak_force_n: f64,
-    time_of_peak_s: f64,
-    first_contact_peak_force_n: f64,
-    final_force_n: f64,
-    settled: bool,
-}
-
-#[derive(Serialize)]
-struct ResultJson<'a> {
-    scenario: &'a str,
-    actuator: &'a str,
-    model: &'a str,
-    speed_m_per_s: f64,
-    contact_distance_m: f64,
-    /// `settled` (the default) or `window`.
-    observation: hpea_impact::Observation,
-    /// How long the verdict's run was observed.
-    observed_s: f64,
-    /// Whether it had settled (only a settled run can PASS).
-    settled: bool,
-    /// How it settled, when, the energy bound on every later force, or why not.
-    settling: &'a hpea_impact::Settling,
-    /// The force the verdict was taken on: `max(peak, energy bound)`.
-    assessed_force_n: f64,
-    /// The same impact over the fixed window (the paper comparison), when it was run.
-    window: Option<WindowJson>,
-    dt_s: f64,
-    controller_period_s: f64,
-    initial_state: InitialState,
-    peak_force_n: f64,
-    time_of_peak_s: f64,
-    first_contact_peak_force_n: f64,
-    time_of_first_contact_peak_s: f64,
-    max_body_deflection_m: f64,
-    max_cover_deflection_m: f64,
-    contact_made: bool,
-    contact_lost: bool,
-    contact_lost_time_s: Option<f64>,
-    contact_count: u32,
-    final_force_n: f64,
-    actuator_saturated: bool,
-    equivalent_mass_kg: f64,
-    air_stiffness_n_per_m: Option<f64>,
-    air_stiffness_model: Option<&'a str>,
-    effective_air_stiffness_n_per_m: Option<f64>,
-    effective_delay_s: Option<f64>,
-    measured_approach_speed_m_per_s: f64,
-    detection_time_s: Option<f64>,
-    stop_time_s: Option<f64>,
-    peak_force_after_stop_n: Option<f64>,
-    after_stop: Option<&'a str>,
-    iso15066: IsoJson<'a>,
-    /// The limit set of the verdict: name, version, source, SHA-256.
-    limits: hpea_iso15066::LimitSetId,
-}
-
-fn result_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ResultJson<'a> {
-    let r = &run.result;
-    let f = &run.assessment.force;
-    ResultJson {
-        scenario: &scenario.meta.name,
-        actuator: r.actuator.name(),
-        model: run.model.name(),
-        speed_m_per_s: r.speed_m_per_s,
-        contact_distance_m: r.contact_distance_m,
-        observation: r.observation,
-        observed_s: r.observed_s,
-        settled: r.settled,
-        settling: &r.settling,
-        assessed_force_n: r.assessed_force_n(),
-        window: run.window.as_ref().map(|w| WindowJson {
-            window_s: w.observed_s,
-            peak_force_n: w.peak_force_n,
-            time_of_peak_s: w.time_of_peak_s,
-            first_contact_peak_force_n: w.first_contact_peak_force_n,
-            final_force_n: w.final_force_n,
-            settled: w.settled,
-        }),
-        dt_s: r.dt_s,
-        controller_period_s: r.controller_period_s,
-        initial_state: scenario.params.simulation.initial_state,
-        peak_force_n: r.peak_force_n,
-        time_of_peak_s: r.time_of_peak_s,
-        first_contact_peak_force_n: r.first_contact_peak_force_n,
-        time_of_first_contact_peak_s: r.time_of_first_contact_peak_s,
-        max_body_deflection_m: r.max_body_deflection_m,
-        max_cover_deflection_m: r.max_cover_deflection_m,
-        contact_made: r.contact_made,
-        contact_lost: r.contact_lost,
-        contact_lost_time_s: r.contact_lost_time_s,
-        contact_count: r.contact_count,
-        final_force_n: r.final_force_n,
-        actuator_saturated: r.actuator_saturated,
-        equivalent_mass_kg: r.model.equivalent_mass_kg,
-        air_stiffness_n_per_m: r.air_stiffness_n_per_m,
-        air_stiffness_model: r.air_stiffness_model.map(|m| m.name()),
-        effective_air_stiffness_n_per_m: run.effective_air_stiffness_n_per_m,
-        effective_delay_s: run.effective_delay_s,
-        measured_approach_speed_m_per_s: run.measured_approach_speed_m_per_s,
-        detection_time_s: r.detection_time_s,
-        stop_time_s: r.stop_time_s,
-        peak_force_after_stop_n: r.peak_force_after_stop_n,
-        after_stop: r.after_stop.map(|a| a.name()),
-        iso15066: IsoJson {
-            body_region: f.body_region().as_str(),
-            contact_type: f.contact_type().as_str(),
-            limit_n: f.limit_n(),
-            margin_n: f.margin_n(),
-            verdict: run.verdict().as_str(),
-            peak_verdict: f.verdict().as_str(),
-            note: f.note(),
-            clamping: run.assessment.clamping.as_ref().map(|c| ClampingJson {
-                contact_type: c.contact_type().as_str(),
-                force_n: c.peak_force_n(),
-                limit_n: c.limit_n(),
-                margin_n: c.margin_n(),
-                verdict: c.verdict().as_str(),
-            }),
-            pressure_checked: run.assessment.pressure.verdict.is_some(),
-            peak_pressure_pa: run.assessment.pressure.checked_pa(),
-            pressure_limit_pa: run.assessment.pressure.limit_pa,
-            pressure_margin_pa: run.assessment.pressure.margin_pa,
-            pressure_verdict: run.assessment.pressure.verdict.map(|v| v.as_str()),
-            pressure_measure: scenario.contact_surface.pressure_measure.as_str(),
-            contact_surface: surface_name(scenario),
-            pressure_note: run.assessment.pressure.note.as_deref(),
-            verdict_label: run.verdict_label(),
-        },
-        limits: scenario.check.limits.id(),
-    }
-}
-
-fn surface_name(scenario: &Scenario) -> &'static str {
-    scenario
-        .contact_surface()
-        .map_or("invalid", |s| s.shape_name())
-}
+use hpea_scenario::run::{impact_json, surface_name, ImpactModel};
 
 /// One JSON array, one object per actuator.
 pub fn json(scenario: &Scenario, runs: &[Evaluated]) -> Result<String, Failure> {
-    let rows: Vec<_> = runs.iter().map(|r| result_json(scenario, r)).collect();
+    let rows: Vec<_> = runs.iter().map(|r| impact_json(scenario, r)).collect();
     serde_json::to_string_pretty(&rows).map_err(Failure::output)
 }
 
@@ -326,8 +152,8 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
             InitialState::SteadyLag => "steady-lag",
         }
     );
-    let model = runs.first().map_or(crate::ModelChoice::Lumped, |r| r.model);
-    if model == crate::ModelChoice::Full {
+    let model = runs.first().map_or(ImpactModel::Lumped, |r| r.model);
+    if model == ImpactModel::Full {
         let _ = writeln!(
             out,
             "model: full HPEA plant and control loop (electric: its lumped model is its full model)"
@@ -503,7 +329,7 @@ pub fn table(scenario: &Scenario, runs: &[Evaluated]) -> String {
             }
         }
     }
-    if p == &ImpactParams::paper() && model == crate::ModelChoice::Lumped {
+    if p == &ImpactParams::paper() && model == ImpactModel::Lumped {
         let _ = write!(out, "paper Fig. 7 peaks (0.1 s):");
         for (a, f) in PAPER_FIG7_PEAKS_N {
             if let Some(w) = runs

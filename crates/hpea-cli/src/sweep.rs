@@ -7,6 +7,7 @@ use clap::Args;
 use hpea_coupled::FullModel;
 use hpea_impact::Actuator;
 use hpea_iso15066::{BodyRegion, ContactType};
+use hpea_scenario::run::{SceneContacts, SweepAxes};
 use hpea_scenario::Scenario;
 use hpea_sweep::{
     ContactPoint, Lumped, Shard, Simulator, SpeedSearch, Summary, SweepRun, SweepSpec,
@@ -158,7 +159,6 @@ fn simulator(
 
 fn build_spec(scenario: &Scenario, args: &SweepArgs) -> Result<SweepSpec, Failure> {
     let sw = &scenario.sweep;
-    let p = &scenario.params;
     let use_scene = scenario.scene.is_some()
         && args.contact_distances.is_none()
         && sw.contact_distances_m.is_none();
@@ -202,68 +202,34 @@ fn build_spec(scenario: &Scenario, args: &SweepArgs) -> Result<SweepSpec, Failur
         ));
     }
     hpea_sweep::check_grid_size(&lengths).map_err(Failure::input)?;
-    let axis = |name: &str,
-                flag: &Option<String>,
-                file: &Option<Vec<f64>>,
-                default: f64|
-     -> Result<Vec<f64>, Failure> {
-        match flag {
-            Some(t) => parse_axis(name, t).map_err(Failure::input),
-            None => Ok(file.clone().unwrap_or_else(|| vec![default])),
-        }
+    let axis = |name: &str, flag: &Option<String>| -> Result<Option<Vec<f64>>, Failure> {
+        flag.as_ref()
+            .map(|t| parse_axis(name, t).map_err(Failure::input))
+            .transpose()
     };
-    let actuators = match &args.actuators {
-        Some(t) => parse_actuators(t)?,
-        None => sw
-            .actuators
-            .clone()
-            .unwrap_or_else(|| scenario.meta.actuators.clone()),
-    };
-    let speeds = axis(
-        "--speeds",
-        &args.speeds,
-        &sw.speeds_m_per_s,
-        p.simulation.speed_m_per_s,
-    )?;
-    let distances = axis(
-        "--contact-distances",
-        &args.contact_distances,
-        &sw.contact_distances_m,
-        p.simulation.contact_distance_m,
-    )?;
-    let payloads = axis(
-        "--payloads-kg",
-        &args.payloads_kg,
-        &sw.payloads_kg,
-        p.payload.mass_kg,
-    )?;
-    let regions = match &args.body_regions {
-        Some(t) => parse_regions(t)?,
-        None => sw
+    let axes = SweepAxes {
+        actuators: args.actuators.as_deref().map(parse_actuators).transpose()?,
+        speeds_m_per_s: axis("--speeds", &args.speeds)?,
+        contact_distances_m: axis("--contact-distances", &args.contact_distances)?,
+        payloads_kg: axis("--payloads-kg", &args.payloads_kg)?,
+        body_regions: args
             .body_regions
-            .clone()
-            .unwrap_or_else(|| vec![scenario.check.body_region]),
+            .as_deref()
+            .map(parse_regions)
+            .transpose()?,
+        constrained: args.constrained,
+        window_s: args.window,
     };
-    let constrained = args
-        .constrained
-        .or(sw.constrained)
-        .unwrap_or(scenario.check.contact_type == ContactType::QuasiStatic);
-    let surface = scenario.contact_surface().map_err(Failure::input)?;
-    let mut base = p.clone();
-    let mut contact_points = Vec::new();
-    if !use_scene {
-        hpea_sweep::check_contact_axes(&regions, &distances).map_err(Failure::input)?;
-    }
-    if use_scene && (args.body_regions.is_some() || args.constrained.is_some()) {
-        return Err(Failure::input(
-            "--body-regions / --constrained: with a [scene] the body regions and whether they are constrained come from the scene's bodies",
-        ));
-    }
-    if use_scene {
+    let scene = if use_scene {
+        if args.body_regions.is_some() || args.constrained.is_some() {
+            return Err(Failure::input(
+                "--body-regions / --constrained: with a [scene] the body regions and whether they are constrained come from the scene's bodies",
+            ));
+        }
+        let surface = scenario.contact_surface().map_err(Failure::input)?;
         // The scene decides where the arm touches the person, the lever arm (d_i), the
         // reflected mass (through the driven inertia) and the cover at each contact.
         let scene = build_scene(scenario)?;
-        base.link.inertia_kg_m2 = scene.driven_inertia_kg_m2();
         let contacts = scene
             .first_contacts(1.0, 2.0 * std::f64::consts::PI)
             .map_err(Failure::input)?;
@@ -272,43 +238,24 @@ fn build_spec(scenario: &Scenario, args: &SweepArgs) -> Result<SweepSpec, Failur
                 "[scene]: the swept arm reaches none of the bodies",
             ));
         }
-        for c in contacts {
-            contact_points.push(ContactPoint {
-                label: c.body.clone(),
-                contact_distance_m: c.lever_arm_m,
-                body_region: c.region,
-                constrained: c.constrained,
-                surface,
-                cover_stiffness_n_per_m: Some(c.cover_stiffness_n_per_m),
-            });
-        }
-    }
-    for &region in if use_scene { &[][..] } else { &regions[..] } {
-        for &d in &distances {
-            contact_points.push(ContactPoint {
-                label: format!("d={d}"),
-                contact_distance_m: d,
-                body_region: region,
-                constrained,
-                surface,
-                cover_stiffness_n_per_m: None,
-            });
-        }
-    }
-    if let Some(w) = args.window {
-        base.simulation.window_s = w;
-    }
-    let spec = SweepSpec {
-        base,
-        actuators,
-        contact_points,
-        payloads_kg: payloads,
-        speeds_m_per_s: speeds,
-        pressure_measure: scenario.contact_surface.pressure_measure,
-        limits: scenario.check.limits.clone(),
+        Some(SceneContacts {
+            driven_inertia_kg_m2: scene.driven_inertia_kg_m2(),
+            contact_points: contacts
+                .into_iter()
+                .map(|c| ContactPoint {
+                    label: c.body.clone(),
+                    contact_distance_m: c.lever_arm_m,
+                    body_region: c.region,
+                    constrained: c.constrained,
+                    surface,
+                    cover_stiffness_n_per_m: Some(c.cover_stiffness_n_per_m),
+                })
+                .collect(),
+        })
+    } else {
+        None
     };
-    spec.validate().map_err(Failure::input)?;
-    Ok(spec)
+    hpea_scenario::run::sweep_spec(scenario, &axes, scene).map_err(Failure::input)
 }
 
 /// The model's name and the inputs of the model that the sweep spec does not hold, for the

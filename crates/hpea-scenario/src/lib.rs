@@ -30,6 +30,8 @@
 
 #![warn(missing_docs)]
 
+pub mod run;
+
 use std::path::Path;
 use std::sync::Arc;
 
@@ -520,8 +522,14 @@ impl Scenario {
         Self::from_toml_str_in(text, origin, Path::new("."))
     }
 
-    /// As [`Scenario::from_toml_str`], with limit-set paths relative to `base_dir`.
-    fn from_toml_str_in(text: &str, origin: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
+    /// As [`Scenario::from_toml_str`], with limit-set paths relative to `base_dir` (what
+    /// [`Scenario::load`] does with the file's directory; the Python bindings with a scenario
+    /// file and overrides).
+    pub fn from_toml_str_in(
+        text: &str,
+        origin: &str,
+        base_dir: &Path,
+    ) -> Result<Self, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             origin: origin.to_string(),
             message: e.to_string().trim_end().to_string(),

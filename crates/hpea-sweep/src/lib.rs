@@ -77,6 +77,10 @@ pub enum SweepError {
     /// [`SweepError::InvalidParameter`] of its own, not wrapped).
     #[error(transparent)]
     Impact(hpea_impact::ImpactError),
+    /// The caller stopped the sweep between two chunks (a [`Sink`] returned it: the Python
+    /// bindings on Ctrl-C). Nothing of a partial sweep is a result.
+    #[error("the sweep was cancelled")]
+    Cancelled,
     /// Reading or writing files.
     #[error("{path}: {message}")]
     Io {
@@ -652,6 +656,21 @@ pub struct Shard {
 impl Shard {
     /// The whole sweep.
     pub const ALL: Shard = Shard { k: 1, n: 1 };
+
+    /// Parses `K/N` (1 <= K <= N), the syntax of `hpea sweep --shard`; `field` names the
+    /// option in the error.
+    pub fn parse(field: &str, text: &str) -> Result<Shard, SweepError> {
+        let bad = || invalid(field, text, "K/N with 1 <= K <= N, e.g. 3/8");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (k, n): (u64, u64) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
 
     /// Whether this shard owns `index`.
     pub fn owns(&self, index: u64) -> bool {
