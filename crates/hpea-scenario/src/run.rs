@@ -586,3 +586,33 @@ pub fn sweep_spec(
     spec.validate()?;
     Ok(spec)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_non_finite_run_is_a_simulation_error() {
+        let nan = hpea_impact::ImpactError::NonFinite {
+            actuator: Actuator::Electric,
+            time_s: 0.01,
+            variable: "arm_position_m",
+            value: f64::NAN,
+        };
+        assert!(RunError::from(nan).is_non_finite());
+        let bad = hpea_impact::ImpactError::invalid("simulation.dt_s", -1.0, "positive");
+        assert!(!RunError::from(bad).is_non_finite());
+    }
+
+    #[test]
+    fn model_names_parse_back() {
+        for m in [ImpactModel::Lumped, ImpactModel::Full] {
+            assert_eq!(m.name().parse::<ImpactModel>().unwrap(), m);
+        }
+        assert!("quantum"
+            .parse::<ImpactModel>()
+            .unwrap_err()
+            .to_string()
+            .contains("model"));
+    }
+}

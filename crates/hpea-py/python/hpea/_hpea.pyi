@@ -1,0 +1,101 @@
+"""Type stubs of the extension module ``hpea._hpea`` (re-exported by ``hpea``)."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ScenarioArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
+"""``None`` (the paper's scenario), a scenario file's path, or a dict with the structure of
+a scenario file (``{"simulation": {"speed_m_per_s": 0.3}, "check": {...}}``): unknown fields
+are rejected with the field's name, as in a file."""
+
+__version__: str
+CHUNK: int
+"""Points per chunk of a sweep (Ctrl-C is checked after every chunk)."""
+
+class SimulationError(RuntimeError):
+    """A simulation went non-finite (NaN or infinite state): no result, never a PASS."""
+
+def impact(
+    actuator: str = "electric",
+    speed_m_per_s: Optional[float] = None,
+    contact_distance_m: Optional[float] = None,
+    scenario: ScenarioArg = None,
+    model: str = "lumped",
+    trace: bool = False,
+    **overrides: Mapping[str, Any],
+) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+    """One constrained impact observed until the contact has settled and checked against
+    ISO/TS 15066, as ``hpea impact --format json``: the same keys and numbers.
+
+    actuator: ``electric``, ``pneumatic``, ``hybrid``, or ``all`` (then a list, one dict per
+    actuator). speed_m_per_s, contact_distance_m: the approach speed at the contact point
+    and its distance from the joint (None: the scenario's, 0.25 m/s and 0.7 m for the
+    paper). model: ``lumped`` (the paper's section VII) or ``full`` (the HPEA plant and
+    control loop). trace: add ``"trace"``, a dict of float64 arrays (``time_s``,
+    ``desired_position_m``, ``arm_position_m``, ``arm_velocity_m_per_s``,
+    ``piston_position_m`` (empty for electric), ``impact_force_n``, ``actuator_force_n``,
+    ``motor_force_n``, ``friction_force_n``), at most 20000 rows each.
+    overrides: sections of the scenario file merged into the scenario, e.g.
+    ``payload={"mass_kg": 1.0}``, ``check={"body_region": "chest"}``,
+    ``contact_surface={"radius_m": 0.04}``, ``stop={"threshold_n": 30.0}``.
+
+    Raises ValueError (bad input: field, value, allowed range) or SimulationError.
+    """
+
+def sweep(
+    actuators: Union[None, str, Sequence[str]] = None,
+    speeds_m_per_s: Union[None, float, Sequence[float]] = None,
+    contact_distances_m: Union[None, float, Sequence[float]] = None,
+    payloads_kg: Union[None, float, Sequence[float]] = None,
+    body_regions: Union[None, str, Sequence[str]] = None,
+    scenario: ScenarioArg = None,
+    threads: Optional[int] = None,
+    shard: Union[None, str, Tuple[int, int]] = None,
+    constrained: Optional[bool] = None,
+    **overrides: Mapping[str, Any],
+) -> Dict[str, npt.NDArray[Any]]:
+    """A design-space sweep (lumped model) in memory: the columns of ``results.csv`` of
+    ``hpea sweep`` with the same axes, in its column order and index order, whatever the
+    thread count. Numbers are float64 (NaN where the CSV cell is empty), ``index`` uint64,
+    ``settled`` bool, text columns object arrays of str (``""`` where the cell is empty).
+    ``pandas.DataFrame(hpea.sweep(...))`` works.
+
+    An axis left None is the scenario's ``[sweep]`` axis, else its single value.
+    threads: worker threads (None: one per core). shard: ``(k, n)`` or ``"k/n"``, the
+    points ``i`` with ``i % n == k - 1`` (``hpea sweep --shard k/n``).
+    constrained: quasi-static (True) or transient (False) limits.
+    overrides: sections of the scenario file, as for :func:`impact`.
+    Ctrl-C stops it after the current chunk of :data:`CHUNK` points (KeyboardInterrupt).
+    """
+
+def max_speed(
+    actuator: str,
+    body_region: str,
+    contact_distance_m: Optional[float] = None,
+    payload_kg: Optional[float] = None,
+    constrained: Optional[bool] = None,
+    scenario: ScenarioArg = None,
+    **overrides: Mapping[str, Any],
+) -> Dict[str, Any]:
+    """The largest permissible speed (lumped model) at one contact point beside the
+    ISO/TS 15066 Annex A speed and the two-body speed with the cover, as
+    ``hpea max-speed --format json``."""
+
+def validate() -> List[Dict[str, Any]]:
+    """Every reference case of ``validation/cases.toml``, as ``hpea validate --format
+    json``: one dict per case (``id``, ``status``, ``value``, ``reference``, ...)."""
+
+def report(
+    scenario: ScenarioArg,
+    out_dir: Union[str, "os.PathLike[str]"],
+    **overrides: Mapping[str, Any],
+) -> Dict[str, Any]:
+    """Writes the sign-off report (``index.html``, ``report.json``, CSV tables, figures)
+    into ``out_dir``, as ``hpea report``; returns ``report.json`` as a dict."""
+
+def _sweep_points(**kwargs: Any) -> int: ...
+def _sweep_shard(shard: Union[str, Tuple[int, int]], **kwargs: Any) -> Tuple[bytes, bytes]: ...
+def _merge_shards(parts: List[Tuple[bytes, bytes]]) -> Dict[str, npt.NDArray[Any]]: ...

@@ -1,0 +1,670 @@
+//! Python bindings of hpea-safety: the extension module `hpea._hpea`, wrapped by the Python
+//! package `hpea` (`python/hpea`). Every function is a library call of the workspace, the
+//! same one the `hpea` command line makes:
+//!
+//! - `impact`: [`hpea_scenario::run::run_impacts`], shaped by
+//!   [`hpea_scenario::run::impact_json`] (the objects of `hpea impact --format json`);
+//! - `sweep`: [`hpea_scenario::run::sweep_spec`] (the grid rule of `hpea sweep`) and
+//!   [`hpea_sweep::evaluate_into`], in memory, as the columns of `results.csv`;
+//! - `_sweep_shard` and `_merge_shards` (for `hpea.distributed`): one shard's
+//!   [`hpea_sweep::run_sweep`] output and [`hpea_sweep::merge`] of all of them, with the
+//!   sweep crate's merge rules;
+//! - `max_speed`: [`hpea_sweep::max_speed`]; `validate`: [`hpea_validation::run_all`];
+//!   `report`: [`hpea_report::write_report`].
+//!
+//! Long calls release the GIL (`Python::allow_threads`) and run on rayon; a sweep checks
+//! for Ctrl-C (`Python::check_signals`) after every chunk of [`hpea_sweep::CHUNK`] points.
+//! Bad input raises `ValueError` with the command line's message (field, value, allowed
+//! range); a run that went non-finite raises `hpea.SimulationError`.
+
+#![warn(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+use hpea_impact::{Actuator, ImpactParams, Trace};
+use hpea_iso15066::BodyRegion;
+use hpea_scenario::run::{
+    impact_json, run_impacts, sweep_spec, ImpactModel, ImpactRunOptions, RunError, SweepAxes,
+};
+use hpea_scenario::Scenario;
+use hpea_sweep::{Lumped, PointResult, Shard, Sink, SpeedSearch, SweepError, SweepRun};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+pyo3::create_exception!(
+    hpea,
+    SimulationError,
+    PyRuntimeError,
+    "A simulation went non-finite (NaN or infinite state): no result, never a PASS."
+);
+
+/// Bad input: `ValueError` with the message the command line prints after `error: `.
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn run_error(e: RunError) -> PyErr {
+    if e.is_non_finite() {
+        SimulationError::new_err(e.to_string())
+    } else {
+        value_error(e)
+    }
+}
+
+fn sweep_error(e: SweepError) -> PyErr {
+    match e {
+        SweepError::Io { .. } => PyOSError::new_err(e.to_string()),
+        SweepError::Cancelled => PyKeyboardInterrupt::new_err(e.to_string()),
+        other => value_error(other),
+    }
+}
+
+/// Deep-merges `over` into `base` (tables key by key, anything else replaced).
+fn merge_toml(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_toml(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+fn to_table(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Table> {
+    pythonize::depythonize::<toml::Table>(obj)
+        .map_err(|e| value_error(format!("{what}: not a scenario's structure ({e})")))
+}
+
+/// The scenario of a call: `None` (the paper's), a path (`str` or `os.PathLike`) or a
+/// `dict` with the scenario file's structure, with `overrides` (sections of the file)
+/// merged in. A dict goes through the same TOML parser and validation as a file: unknown
+/// fields are rejected with the field's name.
+fn load_scenario(
+    scenario: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Scenario> {
+    let over = match overrides {
+        Some(d) if !d.is_empty() => Some(to_table(d.as_any(), "overrides")?),
+        _ => None,
+    };
+    let parse = |table: toml::Table, origin: &str, base_dir: &Path| {
+        let text = toml::to_string(&table).map_err(|e| value_error(format!("{origin}: {e}")))?;
+        Scenario::from_toml_str_in(&text, origin, base_dir).map_err(value_error)
+    };
+    match scenario {
+        None => match over {
+            None => Ok(Scenario::paper()),
+            Some(o) => parse(o, "<overrides>", Path::new(".")),
+        },
+        Some(obj) if obj.is_instance_of::<PyDict>() => {
+            let mut table = to_table(obj, "scenario")?;
+            if let Some(o) = over {
+                merge_toml(&mut table, o);
+            }
+            parse(table, "<dict>", Path::new("."))
+        }
+        Some(obj) => {
+            let path: PathBuf = obj.extract().map_err(|_| {
+                value_error(format!(
+                    "scenario: {} (allowed: None, a path to a scenario file, or a dict)",
+                    obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                ))
+            })?;
+            // The file's own checks (size, kind, syntax) first, as on the command line.
+            let loaded = Scenario::load(&path).map_err(value_error)?;
+            let Some(o) = over else {
+                return Ok(loaded);
+            };
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                value_error(format!("cannot read scenario file {}: {e}", path.display()))
+            })?;
+            let mut table: toml::Table = toml::from_str(&text).map_err(value_error)?;
+            merge_toml(&mut table, o);
+            parse(
+                table,
+                &path.display().to_string(),
+                path.parent().unwrap_or(Path::new(".")),
+            )
+        }
+    }
+}
+
+fn parse_actuator(field: &str, text: &str) -> PyResult<Actuator> {
+    text.parse::<Actuator>()
+        .map_err(|e| value_error(format!("{field}: {e}")))
+}
+
+/// A serialisable value as `json.loads` of its JSON, the command line's output: the same
+/// key order, and NaN as `None`, as serde_json writes it.
+fn to_py<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+fn trace_dict<'py>(py: Python<'py>, t: &Trace) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let columns: [(&str, &Vec<f64>); 9] = [
+        ("time_s", &t.time_s),
+        ("desired_position_m", &t.desired_position_m),
+        ("arm_position_m", &t.arm_position_m),
+        ("arm_velocity_m_per_s", &t.arm_velocity_m_per_s),
+        ("piston_position_m", &t.piston_position_m),
+        ("impact_force_n", &t.impact_force_n),
+        ("actuator_force_n", &t.actuator_force_n),
+        ("motor_force_n", &t.motor_force_n),
+        ("friction_force_n", &t.friction_force_n),
+    ];
+    for (name, v) in columns {
+        d.set_item(name, PyArray1::from_slice(py, v))?;
+    }
+    Ok(d)
+}
+
+/// One impact (or one per actuator), as `hpea impact --format json`.
+#[pyfunction]
+#[pyo3(signature = (actuator="electric", speed_m_per_s=None, contact_distance_m=None, scenario=None, model="lumped", trace=false, **overrides))]
+#[allow(clippy::too_many_arguments)]
+fn impact<'py>(
+    py: Python<'py>,
+    actuator: &str,
+    speed_m_per_s: Option<f64>,
+    contact_distance_m: Option<f64>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    model: &str,
+    trace: bool,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut scenario = load_scenario(scenario, overrides)?;
+    let model: ImpactModel = model.parse().map_err(value_error)?;
+    let actuators = match actuator {
+        "all" => Actuator::ALL.to_vec(),
+        a => vec![parse_actuator("actuator", a)?],
+    };
+    if let Some(v) = speed_m_per_s {
+        scenario.params.simulation.speed_m_per_s = v;
+    }
+    if let Some(v) = contact_distance_m {
+        scenario.params.simulation.contact_distance_m = v;
+    }
+    scenario.meta.actuators = actuators.clone();
+    // As `hpea impact`: the paper's scenario also shows the fixed-window (Fig. 7) peaks, and
+    // a window given (`simulation={"window_s": ...}`) adds that run.
+    let window_given = overrides
+        .and_then(|o| o.get_item("simulation").ok().flatten())
+        .and_then(|s| s.downcast_into::<PyDict>().ok())
+        .is_some_and(|s| s.contains("window_s").unwrap_or(false));
+    let options = ImpactRunOptions {
+        traces: trace,
+        model,
+        window: window_given || scenario.params == ImpactParams::paper(),
+        window_traces: false,
+    };
+    let runs = py
+        .allow_threads(|| run_impacts(&scenario, &actuators, options))
+        .map_err(run_error)?;
+    py.check_signals()?;
+    let mut out = Vec::with_capacity(runs.len());
+    for run in &runs {
+        let d = to_py(py, &impact_json(&scenario, run))?;
+        if trace {
+            if let Some(t) = &run.result.trace {
+                d.set_item("trace", trace_dict(py, t)?)?;
+            }
+        }
+        out.push(d);
+    }
+    if actuator == "all" {
+        Ok(PyList::new(py, out)?.into_any())
+    } else {
+        Ok(out.remove(0))
+    }
+}
+
+/// Collects a sweep's rows and checks for Ctrl-C after every chunk.
+#[derive(Default)]
+struct Collect {
+    rows: Vec<PointResult>,
+    interrupt: Option<PyErr>,
+}
+
+impl Sink for Collect {
+    fn add(&mut self, rows: &[PointResult]) -> Result<(), SweepError> {
+        self.rows.extend_from_slice(rows);
+        if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+            self.interrupt = Some(e);
+            return Err(SweepError::Cancelled);
+        }
+        Ok(())
+    }
+}
+
+fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
+    let Some(s) = shard else {
+        return Ok(Shard::ALL);
+    };
+    let text = if let Ok((k, n)) = s.extract::<(i64, i64)>() {
+        format!("{k}/{n}")
+    } else if let Ok(t) = s.extract::<String>() {
+        t
+    } else {
+        s.repr()?.to_string()
+    };
+    Shard::parse("shard", &text).map_err(value_error)
+}
+
+fn f64_list(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<Option<Vec<f64>>> {
+    obj.map(|o| {
+        if let Ok(v) = o.extract::<f64>() {
+            return Ok(vec![v]);
+        }
+        o.extract::<Vec<f64>>().map_err(|_| {
+            value_error(format!(
+                "{field}: {} (allowed: a number or a sequence of numbers)",
+                o.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+            ))
+        })
+    })
+    .transpose()
+}
+
+fn str_list(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<Option<Vec<String>>> {
+    obj.map(|o| {
+        if let Ok(v) = o.extract::<String>() {
+            return Ok(v.split(',').map(|s| s.trim().to_string()).collect());
+        }
+        o.extract::<Vec<String>>().map_err(|_| {
+            value_error(format!(
+                "{field}: {} (allowed: a string or a sequence of strings)",
+                o.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+            ))
+        })
+    })
+    .transpose()
+}
+
+/// The sweep spec of a call from its Python arguments (the axes of `hpea sweep`).
+///
+/// `axes`: actuators, speeds, contact distances, payloads, body regions.
+fn spec_from_args(
+    scenario: &Scenario,
+    axes: [Option<&Bound<'_, PyAny>>; 5],
+    constrained: Option<bool>,
+) -> PyResult<hpea_sweep::SweepSpec> {
+    let [actuators, speeds_m_per_s, contact_distances_m, payloads_kg, body_regions] = axes;
+    let axes = SweepAxes {
+        actuators: str_list(actuators, "actuators")?
+            .map(|v| v.iter().map(|a| parse_actuator("actuators", a)).collect())
+            .transpose()?,
+        speeds_m_per_s: f64_list(speeds_m_per_s, "speeds_m_per_s")?,
+        contact_distances_m: f64_list(contact_distances_m, "contact_distances_m")?,
+        payloads_kg: f64_list(payloads_kg, "payloads_kg")?,
+        body_regions: str_list(body_regions, "body_regions")?
+            .map(|v| {
+                v.iter()
+                    .map(|r| {
+                        r.parse::<BodyRegion>()
+                            .map_err(|e| value_error(format!("body_regions: {e}")))
+                    })
+                    .collect()
+            })
+            .transpose()?,
+        constrained,
+        window_s: None,
+    };
+    if scenario.scene.is_some() && axes.contact_distances_m.is_none() {
+        return Err(value_error(
+            "scenario: a [scene] sweep (contact points from the scene) is not available from Python yet: give contact_distances_m, or run `hpea sweep`",
+        ));
+    }
+    sweep_spec(scenario, &axes, None).map_err(run_error)
+}
+
+fn np_array<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v).into_any()
+}
+
+/// Strings as a numpy object array.
+fn np_strings<'py>(py: Python<'py>, v: Vec<&str>) -> PyResult<Bound<'py, PyAny>> {
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("object_")?)?;
+    np.call_method("array", (PyList::new(py, v)?,), Some(&kwargs))
+}
+
+/// The rows as the columns of `results.csv`, in its column order: numbers as `float64`
+/// (`NaN` where the CSV cell is empty), `index` as `uint64`, `settled` as `bool`, text as
+/// object arrays of `str` (`""` where the CSV cell is empty).
+fn columns<'py>(py: Python<'py>, rows: &[PointResult]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f = |g: &dyn Fn(&PointResult) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
+    let o = |g: &dyn Fn(&PointResult) -> Option<f64>| {
+        rows.iter()
+            .map(|r| g(r).unwrap_or(f64::NAN))
+            .collect::<Vec<f64>>()
+    };
+    let s = |g: &dyn Fn(&PointResult) -> &str| rows.iter().map(g).collect::<Vec<&str>>();
+    d.set_item(
+        "index",
+        np_array(py, rows.iter().map(|r| r.index).collect()),
+    )?;
+    d.set_item("actuator", np_strings(py, s(&|r| r.actuator.name()))?)?;
+    d.set_item("speed_m_per_s", np_array(py, f(&|r| r.speed_m_per_s)))?;
+    d.set_item(
+        "contact_distance_m",
+        np_array(py, f(&|r| r.contact_distance_m)),
+    )?;
+    d.set_item("payload_kg", np_array(py, f(&|r| r.payload_kg)))?;
+    d.set_item(
+        "body_region",
+        np_strings(py, s(&|r| r.body_region.as_str()))?,
+    )?;
+    d.set_item("contact_point", np_strings(py, s(&|r| &r.contact_point))?)?;
+    d.set_item(
+        "contact_type",
+        np_strings(py, s(&|r| r.contact_type.as_str()))?,
+    )?;
+    d.set_item("peak_force_n", np_array(py, o(&|r| r.peak_force_n)))?;
+    d.set_item(
+        "settled",
+        np_array(py, rows.iter().map(|r| r.settled).collect()),
+    )?;
+    d.set_item("observed_s", np_array(py, o(&|r| r.observed_s)))?;
+    d.set_item("force_bound_n", np_array(py, o(&|r| r.force_bound_n)))?;
+    d.set_item("limit_n", np_array(py, o(&|r| r.limit_n)))?;
+    d.set_item("margin_n", np_array(py, o(&|r| r.margin_n)))?;
+    d.set_item("peak_pressure_pa", np_array(py, o(&|r| r.peak_pressure_pa)))?;
+    d.set_item(
+        "pressure_limit_pa",
+        np_array(py, o(&|r| r.pressure_limit_pa)),
+    )?;
+    d.set_item(
+        "pressure_margin_pa",
+        np_array(py, o(&|r| r.pressure_margin_pa)),
+    )?;
+    d.set_item(
+        "pressure_verdict",
+        np_strings(py, s(&|r| r.pressure_verdict.map_or("", |v| v.as_str())))?,
+    )?;
+    d.set_item("verdict", np_strings(py, s(&|r| r.verdict.as_str()))?)?;
+    d.set_item("note", np_strings(py, s(&|r| &r.note))?)?;
+    Ok(d)
+}
+
+/// A design-space sweep in memory: the columns of `results.csv`.
+#[pyfunction]
+#[pyo3(signature = (actuators=None, speeds_m_per_s=None, contact_distances_m=None, payloads_kg=None, body_regions=None, scenario=None, threads=None, shard=None, constrained=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    actuators: Option<&Bound<'py, PyAny>>,
+    speeds_m_per_s: Option<&Bound<'py, PyAny>>,
+    contact_distances_m: Option<&Bound<'py, PyAny>>,
+    payloads_kg: Option<&Bound<'py, PyAny>>,
+    body_regions: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    shard: Option<&Bound<'py, PyAny>>,
+    constrained: Option<bool>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = spec_from_args(
+        &load_scenario(scenario, overrides)?,
+        [
+            actuators,
+            speeds_m_per_s,
+            contact_distances_m,
+            payloads_kg,
+            body_regions,
+        ],
+        constrained,
+    )?;
+    let shard = shard_arg(shard)?;
+    let run = SweepRun {
+        threads,
+        ..SweepRun::lumped()
+    };
+    run.validate().map_err(value_error)?;
+    let mut sink = Collect::default();
+    let done = py.allow_threads(|| {
+        hpea_sweep::evaluate_into(
+            &spec,
+            &Lumped::default(),
+            shard,
+            threads,
+            &mut [&mut sink],
+            &|_, _| {},
+        )
+    });
+    if let Some(e) = sink.interrupt.take() {
+        return Err(e);
+    }
+    done.map_err(sweep_error)?;
+    columns(py, &sink.rows)
+}
+
+/// The number of points of a sweep: its arguments checked (as [`sweep`]) without running it.
+#[pyfunction]
+#[pyo3(signature = (actuators=None, speeds_m_per_s=None, contact_distances_m=None, payloads_kg=None, body_regions=None, scenario=None, threads=None, constrained=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
+fn _sweep_points<'py>(
+    actuators: Option<&Bound<'py, PyAny>>,
+    speeds_m_per_s: Option<&Bound<'py, PyAny>>,
+    contact_distances_m: Option<&Bound<'py, PyAny>>,
+    payloads_kg: Option<&Bound<'py, PyAny>>,
+    body_regions: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    constrained: Option<bool>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<u64> {
+    let spec = spec_from_args(
+        &load_scenario(scenario, overrides)?,
+        [
+            actuators,
+            speeds_m_per_s,
+            contact_distances_m,
+            payloads_kg,
+            body_regions,
+        ],
+        constrained,
+    )?;
+    SweepRun {
+        threads,
+        ..SweepRun::lumped()
+    }
+    .validate()
+    .map_err(value_error)?;
+    Ok(spec.len())
+}
+
+/// One shard of a sweep as `hpea sweep --shard K/N` writes it: (`results.csv`,
+/// `summary.json`) as bytes, for `hpea.distributed`.
+#[pyfunction]
+#[pyo3(signature = (shard, actuators=None, speeds_m_per_s=None, contact_distances_m=None, payloads_kg=None, body_regions=None, scenario=None, threads=None, constrained=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
+fn _sweep_shard<'py>(
+    py: Python<'py>,
+    shard: &Bound<'py, PyAny>,
+    actuators: Option<&Bound<'py, PyAny>>,
+    speeds_m_per_s: Option<&Bound<'py, PyAny>>,
+    contact_distances_m: Option<&Bound<'py, PyAny>>,
+    payloads_kg: Option<&Bound<'py, PyAny>>,
+    body_regions: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    constrained: Option<bool>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Vec<u8>, Vec<u8>)> {
+    let spec = spec_from_args(
+        &load_scenario(scenario, overrides)?,
+        [
+            actuators,
+            speeds_m_per_s,
+            contact_distances_m,
+            payloads_kg,
+            body_regions,
+        ],
+        constrained,
+    )?;
+    let run = SweepRun {
+        shard: shard_arg(Some(shard))?,
+        threads,
+        ..SweepRun::lumped()
+    };
+    run.validate().map_err(value_error)?;
+    let dir = tempfile::tempdir().map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let out = dir.path().join("shard");
+    py.allow_threads(|| hpea_sweep::run_sweep(&spec, &Lumped::default(), &run, &out, &|_, _| {}))
+        .map_err(sweep_error)?;
+    let read = |name: &str| {
+        std::fs::read(out.join(name)).map_err(|e| PyOSError::new_err(format!("{name}: {e}")))
+    };
+    Ok((read("results.csv")?, read("summary.json")?))
+}
+
+/// Merges shard outputs ((`results.csv`, `summary.json`) bytes, any order) by
+/// [`hpea_sweep::merge`]'s rules (a missing, repeated or foreign shard is a `ValueError`)
+/// and returns the merged sweep's columns.
+#[pyfunction]
+fn _merge_shards<'py>(
+    py: Python<'py>,
+    parts: Vec<(Vec<u8>, Vec<u8>)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let rows = py
+        .allow_threads(|| -> Result<Vec<PointResult>, SweepError> {
+            let dir = tempfile::tempdir().map_err(|e| SweepError::Io {
+                path: "temporary directory".into(),
+                message: e.to_string(),
+            })?;
+            let io = |p: &Path, e: std::io::Error| SweepError::Io {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            };
+            let mut dirs = Vec::new();
+            for (i, (csv, summary)) in parts.iter().enumerate() {
+                let d = dir.path().join(format!("part-{}", i + 1));
+                std::fs::create_dir(&d).map_err(|e| io(&d, e))?;
+                std::fs::write(d.join("results.csv"), csv).map_err(|e| io(&d, e))?;
+                std::fs::write(d.join("summary.json"), summary).map_err(|e| io(&d, e))?;
+                dirs.push(d);
+            }
+            let out = dir.path().join("merged");
+            hpea_sweep::merge(&dirs, &out, false)?;
+            let path = out.join("results.csv");
+            let mut reader = csv::Reader::from_path(&path).map_err(|e| SweepError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+            reader
+                .deserialize::<PointResult>()
+                .map(|r| {
+                    r.map_err(|e| SweepError::Io {
+                        path: path.display().to_string(),
+                        message: e.to_string(),
+                    })
+                })
+                .collect()
+        })
+        .map_err(sweep_error)?;
+    columns(py, &rows)
+}
+
+/// The largest permissible speed of one actuator at one contact point.
+#[pyfunction]
+#[pyo3(signature = (actuator, body_region, contact_distance_m=None, payload_kg=None, constrained=None, scenario=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
+fn max_speed<'py>(
+    py: Python<'py>,
+    actuator: &str,
+    body_region: &str,
+    contact_distance_m: Option<f64>,
+    payload_kg: Option<f64>,
+    constrained: Option<bool>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let scenario = load_scenario(scenario, overrides)?;
+    let p = scenario.validated_params().map_err(value_error)?;
+    let a = parse_actuator("actuator", actuator)?;
+    let region: BodyRegion = body_region
+        .parse()
+        .map_err(|e| value_error(format!("body_region: {e}")))?;
+    let payload = payload_kg.unwrap_or(p.payload.mass_kg);
+    let axes = SweepAxes {
+        actuators: Some(vec![a]),
+        speeds_m_per_s: Some(vec![0.0]),
+        contact_distances_m: Some(vec![
+            contact_distance_m.unwrap_or(p.simulation.contact_distance_m)
+        ]),
+        payloads_kg: Some(vec![payload]),
+        body_regions: Some(vec![region]),
+        constrained,
+        window_s: None,
+    };
+    let spec = sweep_spec(&scenario, &axes, None).map_err(run_error)?;
+    let m = py
+        .allow_threads(|| {
+            hpea_sweep::max_speed(
+                &spec,
+                a,
+                0,
+                payload,
+                &Lumped::default(),
+                &SpeedSearch::MAX_SPEED,
+            )
+        })
+        .map_err(sweep_error)?;
+    py.check_signals()?;
+    to_py(py, &m)
+}
+
+/// Every validation case (`validation/cases.toml`), as `hpea validate --format json`.
+#[pyfunction]
+fn validate(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let outcomes = py
+        .allow_threads(hpea_validation::run_all)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.check_signals()?;
+    to_py(py, &outcomes)
+}
+
+/// Writes the sign-off report into `out_dir`; returns `report.json` as a dict.
+#[pyfunction]
+#[pyo3(signature = (scenario, out_dir, **overrides))]
+fn report<'py>(
+    py: Python<'py>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    out_dir: PathBuf,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let scenario = load_scenario(scenario, overrides)?;
+    let written = py
+        .allow_threads(|| hpea_report::write_report(&scenario, &out_dir, &|_| {}))
+        .map_err(|e| match e {
+            hpea_report::ReportError::Input(m) => value_error(m),
+            hpea_report::ReportError::Io { .. } => PyOSError::new_err(e.to_string()),
+            other => PyRuntimeError::new_err(other.to_string()),
+        })?;
+    py.check_signals()?;
+    to_py(py, &written.report)
+}
+
+/// The extension module `hpea._hpea`.
+#[pymodule]
+fn _hpea(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("CHUNK", hpea_sweep::CHUNK)?;
+    m.add_function(wrap_pyfunction!(impact, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_points, m)?)?;
+    m.add_function(wrap_pyfunction!(_merge_shards, m)?)?;
+    m.add_function(wrap_pyfunction!(max_speed, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
+    Ok(())
+}
