@@ -102,3 +102,31 @@ def test_default_sweep_is_the_scenario_point():
     assert cols["speed_m_per_s"].tolist() == [0.25] * 3
     e = hpea.impact()
     assert cols["peak_force_n"][0] == e["peak_force_n"]
+
+
+def test_ctrl_c_stops_a_long_sweep_between_chunks():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = (
+        "import hpea, numpy as np\n"
+        "print('started', flush=True)\n"
+        "hpea.sweep(actuators=['electric'], speeds_m_per_s=np.linspace(0.05, 0.5, 1000).tolist(),"
+        " contact_distances_m=np.linspace(0.3, 0.9, 1000).tolist())\n"
+        "print('finished', flush=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    t0 = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    waited = time.perf_counter() - t0
+    assert "finished" not in out
+    assert p.returncode != 0 and "KeyboardInterrupt" in err, err
+    # one chunk (4096 points, well under a second of work per core) at most, not the
+    # 10^6-point sweep (minutes)
+    assert waited < 30, waited
