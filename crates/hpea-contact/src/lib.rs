@@ -23,6 +23,7 @@
 use serde::{Deserialize, Serialize};
 
 pub mod pressure;
+pub mod real;
 pub use pressure::{
     ContactPressure, ContactSurface, HertzMaterial, PressureError, PressureMeasure,
 };
@@ -79,20 +80,24 @@ impl ContactModel {
     /// `v_m_per_s`; zero out of contact, never negative.
     #[inline(always)]
     pub fn force_n(&self, x_m: f64, v_m_per_s: f64) -> f64 {
-        if x_m <= 0.0 {
-            return 0.0;
+        self.law().force_n(x_m, v_m_per_s)
+    }
+
+    /// The law over any [`real::Real`] (here `f64`); lanes of several contacts are built
+    /// from it ([`real::ContactLaw`]).
+    pub fn law(&self) -> real::ContactLaw<f64> {
+        real::ContactLaw {
+            series_stiffness_n_per_m: self.series_stiffness_n_per_m,
+            damping: match self.damping {
+                ContactDamping::None => real::DampingLaw::None,
+                ContactDamping::Linear {
+                    coefficient_n_s_per_m,
+                } => real::DampingLaw::Linear(coefficient_n_s_per_m),
+                ContactDamping::HuntCrossley { alpha_s_per_m } => {
+                    real::DampingLaw::HuntCrossley(alpha_s_per_m)
+                }
+            },
         }
-        let k = self.series_stiffness_n_per_m;
-        let f = match self.damping {
-            ContactDamping::None => k * x_m,
-            ContactDamping::Linear {
-                coefficient_n_s_per_m,
-            } => k * x_m + coefficient_n_s_per_m * v_m_per_s,
-            ContactDamping::HuntCrossley { alpha_s_per_m } => {
-                k * x_m * (1.0 + alpha_s_per_m * v_m_per_s)
-            }
-        };
-        f.max(0.0)
     }
 
     /// Deflection of the body region for a contact force (the body spring's share), m.

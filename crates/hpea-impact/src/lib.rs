@@ -11,6 +11,8 @@
 //! * [`air`]: the air stiffness variants (eqs. 45-49);
 //! * [`sim`]: the velocity-Verlet integration with sampled controllers, force delay,
 //!   saturation and Karnopp friction (eq. 31);
+//! * [`batch`]: many impacts of one kind integrated in lockstep (lanes), bit-identical to
+//!   [`simulate`];
 //! * [`settle`]: when a run has been observed long enough (the settling criterion every
 //!   verdict depends on).
 //!
@@ -29,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod air;
+pub mod batch;
 pub mod error;
 pub mod model;
 pub mod params;
@@ -36,6 +39,7 @@ pub mod settle;
 pub mod sim;
 pub mod simulator;
 
+pub use batch::simulate_batch;
 pub use error::ImpactError;
 pub use hpea_contact::{ContactDamping, ContactModel};
 pub use model::{Actuator, ContactPointModel};

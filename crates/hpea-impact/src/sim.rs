@@ -34,6 +34,7 @@ use crate::error::ImpactError;
 use crate::model::{Actuator, ContactPointModel};
 use crate::params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState};
 use crate::settle::{energy_bound, EnergyBound, Observation, SettledBy, Settling, Snapshot};
+use hpea_contact::real::{ContactLaw, Real};
 
 /// What to record besides the summary.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -204,43 +205,47 @@ impl ImpactResult {
     }
 }
 
-/// Held controller outputs and the parameters the force law needs, reduced to numbers.
-struct Forces {
-    contact: hpea_contact::ContactModel,
+/// The parameters the force law needs, reduced to numbers: one impact (`T = f64`) or one
+/// per lane ([`crate::batch`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Forces<T> {
+    pub(crate) contact: ContactLaw<T>,
     /// `1/m_H` of a free (unconstrained) body region; unused when the head is constrained.
-    inv_m_body: f64,
-    inv_m_arm: f64,
-    inv_m_piston: f64,
-    k_air: f64,
-    f_k: f64,
-    f_s: f64,
-    k_v: f64,
-    band: f64,
+    pub(crate) inv_m_body: T,
+    pub(crate) inv_m_arm: T,
+    pub(crate) inv_m_piston: T,
+    pub(crate) k_air: T,
+    pub(crate) f_k: T,
+    pub(crate) f_s: T,
+    pub(crate) k_v: T,
+    pub(crate) band: T,
 }
 
 /// Accelerations and the forces behind them.
 #[derive(Clone, Copy, Default)]
-struct Eval {
-    a_r: f64,
-    a_p: f64,
-    a_h: f64,
-    f_i: f64,
-    f_f: f64,
+pub(crate) struct Eval<T> {
+    pub(crate) a_r: T,
+    pub(crate) a_p: T,
+    pub(crate) a_h: T,
+    pub(crate) f_i: T,
+    pub(crate) f_f: T,
 }
 
-impl Forces {
+impl<T: Real> Forces<T> {
     /// Karnopp friction (eq. 31). `f_drive = F_cont - F_i` is the net force on the arm
     /// other than friction. Inside the zero-velocity band the joint sticks while the net
     /// force stays below `f_s`: friction then cancels it exactly.
     #[inline(always)]
-    fn friction(&self, v: f64, f_drive: f64) -> f64 {
-        if v.abs() > self.band {
-            self.f_k.copysign(v) + self.k_v * v
-        } else if f_drive.abs() < self.f_s {
-            f_drive
-        } else {
-            self.f_s.copysign(f_drive)
-        }
+    fn friction(&self, v: T, f_drive: T) -> T {
+        T::select(
+            v.abs().gt(self.band),
+            self.f_k.copysign(v) + self.k_v * v,
+            T::select(
+                f_drive.abs().lt(self.f_s),
+                f_drive,
+                self.f_s.copysign(f_drive),
+            ),
+        )
     }
 
     /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
@@ -249,14 +254,15 @@ impl Forces {
     #[allow(clippy::too_many_arguments)]
     fn eval<const PNEUMATIC: bool, const FREE: bool>(
         &self,
-        x_r: f64,
-        v_r: f64,
-        x_p: f64,
-        x_h: f64,
-        v_h: f64,
-        f_act: f64,
-        f_m: f64,
-    ) -> Eval {
+        x_r: T,
+        v_r: T,
+        x_p: T,
+        x_h: T,
+        v_h: T,
+        f_act: T,
+        f_m: T,
+    ) -> Eval<T> {
+        let zero = T::splat(0.0);
         // Penetration of the cover into the body: against a constrained head `x_r` itself,
         // against a free body the relative displacement (two-body model of Annex A).
         let (pen, pen_rate) = if FREE {
@@ -265,7 +271,7 @@ impl Forces {
             (x_r, v_r)
         };
         let f_i = self.contact.force_n(pen, pen_rate);
-        let a_h = if FREE { f_i * self.inv_m_body } else { 0.0 };
+        let a_h = if FREE { f_i * self.inv_m_body } else { zero };
         if PNEUMATIC {
             let f_spring = self.k_air * (x_p - x_r);
             let f_cont = f_spring + f_m;
@@ -281,7 +287,7 @@ impl Forces {
             let f_f = self.friction(v_r, f_act - f_i);
             Eval {
                 a_r: (f_act - f_f - f_i) * self.inv_m_arm,
-                a_p: 0.0,
+                a_p: zero,
                 a_h,
                 f_i,
                 f_f,
@@ -289,7 +295,14 @@ impl Forces {
         }
     }
 
-    fn eval_for(&self, pneumatic: bool, free: bool, st: &State, f_act: f64, f_m: f64) -> Eval {
+    pub(crate) fn eval_for(
+        &self,
+        pneumatic: bool,
+        free: bool,
+        st: &State<T>,
+        f_act: T,
+        f_m: T,
+    ) -> Eval<T> {
         let (x_r, v_r, x_p, x_h, v_h) = (st.x_r, st.v_r, st.x_p, st.x_h, st.v_h);
         match (pneumatic, free) {
             (true, true) => self.eval::<true, true>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
@@ -299,37 +312,42 @@ impl Forces {
         }
     }
 
-    /// Velocity-Verlet steps `n0..n1` with the actuator forces held, updating the state and
-    /// the contact bookkeeping. Kept out of line so the hot loop holds its state in
-    /// registers; no controller events happen inside a segment.
-    #[inline(never)]
-    fn segment<const PNEUMATIC: bool, const FREE: bool>(
+    /// `steps` velocity-Verlet steps from step number `n0` (as a number, one per lane) with
+    /// the actuator forces held, updating the state and the contact bookkeeping. No
+    /// controller events happen inside a segment. The one description of the step: the
+    /// scalar run and the lanes of [`crate::batch`] both integrate here.
+    #[inline(always)]
+    pub(crate) fn segment<const PNEUMATIC: bool, const FREE: bool>(
         &self,
-        st: &mut State,
-        obs: &mut Observer,
-        held: (f64, f64),
-        steps: (u64, u64),
-        dt: f64,
+        st: &mut State<T>,
+        obs: &mut Observer<T>,
+        held: (T, T),
+        n0: T,
+        steps: u64,
+        dt: T,
     ) {
         let (f_act, f_m) = held;
-        let half_dt = 0.5 * dt;
+        let half_dt = T::splat(0.5) * dt;
+        let zero = T::splat(0.0);
+        let one = T::splat(1.0);
         let mut s = *st;
-        for n in steps.0..steps.1 {
+        let mut n = n0;
+        for _ in 0..steps {
             // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
             // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
             let pen_prev = if FREE { s.x_r - s.x_h } else { s.x_r };
             let vh_r = s.v_r + s.ev.a_r * half_dt;
-            s.x_r += vh_r * dt;
+            s.x_r = s.x_r + vh_r * dt;
             let v_pred = vh_r + s.ev.a_r * half_dt;
-            let mut vh_p = 0.0;
+            let mut vh_p = zero;
             if PNEUMATIC {
                 vh_p = s.v_p + s.ev.a_p * half_dt;
-                s.x_p += vh_p * dt;
+                s.x_p = s.x_p + vh_p * dt;
             }
-            let (mut vh_h, mut vh_pred) = (0.0, 0.0);
+            let (mut vh_h, mut vh_pred) = (zero, zero);
             if FREE {
                 vh_h = s.v_h + s.ev.a_h * half_dt;
-                s.x_h += vh_h * dt;
+                s.x_h = s.x_h + vh_h * dt;
                 vh_pred = vh_h + s.ev.a_h * half_dt;
             }
             let next =
@@ -344,73 +362,105 @@ impl Forces {
             s.ev = next;
             let pen = if FREE { s.x_r - s.x_h } else { s.x_r };
             obs.observe(n, dt, pen_prev, pen, next.f_i);
+            n = n + one;
         }
         *st = s;
     }
 }
 
+/// The scalar segment, kept out of line so the hot loop holds its state in registers.
+#[inline(never)]
+fn scalar_segment<const PNEUMATIC: bool, const FREE: bool>(
+    forces: &Forces<f64>,
+    st: &mut State<f64>,
+    obs: &mut Observer<f64>,
+    held: (f64, f64),
+    steps: (u64, u64),
+    dt: f64,
+) {
+    forces.segment::<PNEUMATIC, FREE>(st, obs, held, steps.0 as f64, steps.1 - steps.0, dt);
+}
+
 /// The integrated state: positions, velocities and the accelerations at the current step.
-#[derive(Clone, Copy)]
-struct State {
-    x_r: f64,
-    v_r: f64,
-    x_p: f64,
-    v_p: f64,
-    /// Position of a free body region (zero and unused for a constrained head).
-    x_h: f64,
-    v_h: f64,
-    ev: Eval,
-}
-
-/// Contact bookkeeping.
 #[derive(Clone, Copy, Default)]
-struct Observer {
-    peak: f64,
-    t_peak: f64,
-    first_peak: f64,
-    t_first_peak: f64,
-    contact_made: bool,
-    in_contact: bool,
-    lost_time: Option<f64>,
-    contacts: u32,
-    after_stop: bool,
-    peak_after_stop: f64,
-    /// Smallest and largest contact force since the settling tracker last reset them.
-    run_min: f64,
-    run_max: f64,
+pub(crate) struct State<T> {
+    pub(crate) x_r: T,
+    pub(crate) v_r: T,
+    pub(crate) x_p: T,
+    pub(crate) v_p: T,
+    /// Position of a free body region (zero and unused for a constrained head).
+    pub(crate) x_h: T,
+    pub(crate) v_h: T,
+    pub(crate) ev: Eval<T>,
 }
 
-impl Observer {
-    /// Records the step from `t` to `t + dt` that moved the arm from `x_prev` to `x`.
+/// Contact bookkeeping, one impact or one per lane. Flags are masks; the number of contacts
+/// is counted in `T` (exact far beyond any step count).
+#[derive(Clone, Copy)]
+pub(crate) struct Observer<T: Real> {
+    pub(crate) peak: T,
+    pub(crate) t_peak: T,
+    pub(crate) first_peak: T,
+    pub(crate) t_first_peak: T,
+    pub(crate) contact_made: T::Mask,
+    pub(crate) in_contact: T::Mask,
+    /// Whether contact has been lost (then `lost_time` holds when).
+    pub(crate) lost: T::Mask,
+    pub(crate) lost_time: T,
+    pub(crate) contacts: T,
+    pub(crate) after_stop: T::Mask,
+    pub(crate) peak_after_stop: T,
+    /// Smallest and largest contact force since the settling tracker last reset them.
+    pub(crate) run_min: T,
+    pub(crate) run_max: T,
+}
+
+impl Default for Observer<f64> {
+    fn default() -> Self {
+        Observer {
+            peak: 0.0,
+            t_peak: 0.0,
+            first_peak: 0.0,
+            t_first_peak: 0.0,
+            contact_made: false,
+            in_contact: false,
+            lost: false,
+            lost_time: 0.0,
+            contacts: 0.0,
+            after_stop: false,
+            peak_after_stop: 0.0,
+            run_min: 0.0,
+            run_max: 0.0,
+        }
+    }
+}
+
+impl<T: Real> Observer<T> {
+    /// Records the step from `t = n dt` to `t + dt` that moved the arm from `x_prev` to `x`.
     #[inline(always)]
-    fn observe(&mut self, n: u64, dt: f64, x_prev: f64, x: f64, f_i: f64) {
-        // The time is only needed when something is recorded.
-        let t = || n as f64 * dt;
+    fn observe(&mut self, n: T, dt: T, x_prev: T, x: T, f_i: T) {
+        let t = n * dt;
+        let t_next = t + dt;
         self.run_min = self.run_min.min(f_i);
         self.run_max = self.run_max.max(f_i);
-        if x > 0.0 {
-            if !self.in_contact {
-                self.in_contact = true;
-                self.contact_made = true;
-                self.contacts += 1;
-            }
-            if f_i > self.peak {
-                self.peak = f_i;
-                self.t_peak = t() + dt;
-            }
-            if self.lost_time.is_none() && f_i > self.first_peak {
-                self.first_peak = f_i;
-                self.t_first_peak = t() + dt;
-            }
-            if self.after_stop && f_i > self.peak_after_stop {
-                self.peak_after_stop = f_i;
-            }
-        } else if self.in_contact {
-            self.in_contact = false;
-            if self.lost_time.is_none() {
-                self.lost_time = Some(t() + dt * x_prev / (x_prev - x));
-            }
-        }
+        let touching = x.gt(T::splat(0.0));
+        // Contact onset: a new contact.
+        let onset = touching & !self.in_contact;
+        self.contacts = T::select(onset, self.contacts + T::splat(1.0), self.contacts);
+        self.contact_made = self.contact_made | touching;
+        let up = touching & f_i.gt(self.peak);
+        self.peak = T::select(up, f_i, self.peak);
+        self.t_peak = T::select(up, t_next, self.t_peak);
+        let up_first = touching & !self.lost & f_i.gt(self.first_peak);
+        self.first_peak = T::select(up_first, f_i, self.first_peak);
+        self.t_first_peak = T::select(up_first, t_next, self.t_first_peak);
+        let up_after = touching & self.after_stop & f_i.gt(self.peak_after_stop);
+        self.peak_after_stop = T::select(up_after, f_i, self.peak_after_stop);
+        // First loss of contact, interpolated linearly between the steps.
+        let first_loss = !touching & self.in_contact & !self.lost;
+        self.lost_time = T::select(first_loss, t + dt * x_prev / (x_prev - x), self.lost_time);
+        self.lost = self.lost | first_loss;
+        self.in_contact = touching;
     }
 }
 
@@ -469,123 +519,251 @@ pub fn simulate(
     actuator: Actuator,
     options: RunOptions,
 ) -> Result<ImpactResult, ImpactError> {
-    let model = ContactPointModel::new(params, actuator)?;
-    let sim = &params.simulation;
-    let dt = sim.dt_s;
-    let v0 = sim.speed_m_per_s;
-    let steps_per_sample = (sim.controller_period_s / dt).round() as u64;
-    let delay_steps = model
-        .force_delay_s
-        .map_or(0, |t_d| (t_d / dt).round() as u64);
-    let observe_s = match sim.observation {
-        Observation::Settled => sim.settling.max_observation_s,
-        Observation::Window => sim.window_s,
-    };
-    let mut n_steps = (observe_s / dt - 1e-9).ceil().max(1.0) as u64;
+    let mut run = Run::new(params, actuator, options)?;
+    while let Some(end) = run.events()? {
+        let (n, dt, held) = (run.n, run.dt, (run.f_act, run.f_m));
+        let (f, st, obs) = (&run.forces, &mut run.st, &mut run.obs);
+        match (run.pneumatic, run.free) {
+            (true, false) => scalar_segment::<true, false>(f, st, obs, held, (n, end), dt),
+            (false, false) => scalar_segment::<false, false>(f, st, obs, held, (n, end), dt),
+            (true, true) => scalar_segment::<true, true>(f, st, obs, held, (n, end), dt),
+            (false, true) => scalar_segment::<false, true>(f, st, obs, held, (n, end), dt),
+        }
+        run.advance(end);
+    }
+    run.finish()
+}
 
-    let forces = Forces {
-        contact: params.contact.model(),
-        inv_m_body: params.contact.body_mass_kg.map_or(0.0, |m| 1.0 / m),
-        inv_m_arm: 1.0 / model.arm_mass_kg,
-        inv_m_piston: 1.0 / model.piston_mass_kg.unwrap_or(1.0),
-        k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
-        f_k: model.kinetic_friction_n,
-        f_s: model.static_friction_n,
-        k_v: model.viscous_friction_n_s_per_m,
-        band: sim.zero_velocity_band_m_per_s,
-    };
-    let ctrl = Controller {
-        on: sim.controllers_enabled,
-        kp: model.position_gain_n_per_m,
-        kd: model.derivative_gain_n_s_per_m,
-        feedforward: model.friction_compensation_n,
-        limit: model.actuator_force_limit_n,
-        kpm: model.motor_position_gain_n_per_m,
-        kdm: model.motor_derivative_gain_n_s_per_m,
-        motor_limit: model.motor_force_limit_n.unwrap_or(0.0),
-    };
+/// One impact run between its controller events: everything but the held-force steps,
+/// which [`Forces::segment`] integrates (for one run here, for several in lockstep in
+/// [`crate::batch`]). The sequence is [`Run::new`], then [`Run::events`] and a segment up
+/// to the step it returns, [`Run::advance`], until `events` returns `None`, then
+/// [`Run::finish`].
+pub(crate) struct Run<'a> {
+    params: &'a ImpactParams,
+    actuator: Actuator,
+    options: RunOptions,
+    model: ContactPointModel,
+    pub(crate) dt: f64,
+    v0: f64,
+    steps_per_sample: u64,
+    delay_steps: u64,
+    n_steps: u64,
+    pub(crate) forces: Forces<f64>,
+    ctrl: Controller,
+    x_d0: f64,
+    /// Commanded pneumatic forces, one per sample (delivered `t_d` later).
+    history: Vec<f64>,
+    /// Held `F_e`, or delivered `F_p`.
+    pub(crate) f_act: f64,
+    /// Held hybrid motor force.
+    pub(crate) f_m: f64,
+    saturated: bool,
+    pub(crate) pneumatic: bool,
+    pub(crate) free: bool,
+    pub(crate) st: State<f64>,
+    pub(crate) obs: Observer<f64>,
+    trace: Option<Trace>,
+    bound_consts: EnergyBound,
+    /// Protective stop: detection at a sample, effect a whole number of samples later.
+    detection_time: Option<f64>,
+    stop_step: Option<u64>,
+    /// (frozen x_d, reaction)
+    stopped_at: Option<(f64, AfterStop)>,
+    main_at_limit: u64,
+    motor_at_limit: bool,
+    last_sat: bool,
+    /// Settling (crate::settle): the candidate window of the stationary and separated tests.
+    candidate: Option<(u64, SettledBy)>,
+    settling: Option<Settling>,
+    unbounded: Option<String>,
+    /// The latest energy bound while the drive is fixed (None while it is not).
+    bound_now: Option<f64>,
+    last_recorded: u64,
+    /// The current step.
+    pub(crate) n: u64,
+}
 
-    // Initial tracking error e0 = x_r - x_d at contact onset.
-    let e0 = match sim.initial_state {
-        InitialState::ZeroError => 0.0,
-        InitialState::SteadyLag if ctrl.on => {
-            // The proportional terms balance kinetic + viscous friction less feedforward.
-            let resist = if v0 > sim.zero_velocity_band_m_per_s {
-                forces.f_k + forces.k_v * v0
-            } else {
-                0.0
-            };
-            let gain = ctrl.kp + ctrl.kpm;
-            if gain > 0.0 {
-                -(resist - ctrl.feedforward) / gain
-            } else {
-                0.0
+impl<'a> Run<'a> {
+    /// The initial state at contact onset.
+    pub(crate) fn new(
+        params: &'a ImpactParams,
+        actuator: Actuator,
+        options: RunOptions,
+    ) -> Result<Self, ImpactError> {
+        let model = ContactPointModel::new(params, actuator)?;
+        let sim = &params.simulation;
+        let dt = sim.dt_s;
+        let v0 = sim.speed_m_per_s;
+        let steps_per_sample = (sim.controller_period_s / dt).round() as u64;
+        let delay_steps = model
+            .force_delay_s
+            .map_or(0, |t_d| (t_d / dt).round() as u64);
+        let observe_s = match sim.observation {
+            Observation::Settled => sim.settling.max_observation_s,
+            Observation::Window => sim.window_s,
+        };
+        let n_steps = (observe_s / dt - 1e-9).ceil().max(1.0) as u64;
+
+        let contact = params.contact.model();
+        let forces = Forces {
+            contact: contact.law(),
+            inv_m_body: params.contact.body_mass_kg.map_or(0.0, |m| 1.0 / m),
+            inv_m_arm: 1.0 / model.arm_mass_kg,
+            inv_m_piston: 1.0 / model.piston_mass_kg.unwrap_or(1.0),
+            k_air: model.air_stiffness_n_per_m.unwrap_or(0.0),
+            f_k: model.kinetic_friction_n,
+            f_s: model.static_friction_n,
+            k_v: model.viscous_friction_n_s_per_m,
+            band: sim.zero_velocity_band_m_per_s,
+        };
+        let ctrl = Controller {
+            on: sim.controllers_enabled,
+            kp: model.position_gain_n_per_m,
+            kd: model.derivative_gain_n_s_per_m,
+            feedforward: model.friction_compensation_n,
+            limit: model.actuator_force_limit_n,
+            kpm: model.motor_position_gain_n_per_m,
+            kdm: model.motor_derivative_gain_n_s_per_m,
+            motor_limit: model.motor_force_limit_n.unwrap_or(0.0),
+        };
+
+        // Initial tracking error e0 = x_r - x_d at contact onset.
+        let e0 = match sim.initial_state {
+            InitialState::ZeroError => 0.0,
+            InitialState::SteadyLag if ctrl.on => {
+                // The proportional terms balance kinetic + viscous friction less feedforward.
+                let resist = if v0 > sim.zero_velocity_band_m_per_s {
+                    forces.f_k + forces.k_v * v0
+                } else {
+                    0.0
+                };
+                let gain = ctrl.kp + ctrl.kpm;
+                if gain > 0.0 {
+                    -(resist - ctrl.feedforward) / gain
+                } else {
+                    0.0
+                }
             }
-        }
-        InitialState::SteadyLag => 0.0,
-    };
-    let x_d0 = -e0;
+            InitialState::SteadyLag => 0.0,
+        };
+        let x_d0 = -e0;
 
-    // State.
-    let x_r = 0.0_f64;
-    let v_r = v0;
-    let (pre_force, _) = ctrl.main(e0, 0.0);
-    let x_p = if actuator.is_pneumatic() {
-        // Air spring pre-loaded by the force the actuator delivers before contact.
-        x_r + pre_force / forces.k_air
-    } else {
-        0.0
-    };
-    let v_p = v0;
+        // State.
+        let x_r = 0.0_f64;
+        let v_r = v0;
+        let (pre_force, _) = ctrl.main(e0, 0.0);
+        let x_p = if actuator.is_pneumatic() {
+            // Air spring pre-loaded by the force the actuator delivers before contact.
+            x_r + pre_force / forces.k_air
+        } else {
+            0.0
+        };
+        let v_p = v0;
 
-    let n_samples = (n_steps / steps_per_sample + 2) as usize;
-    let mut history: Vec<f64> = Vec::with_capacity(if actuator.is_pneumatic() {
-        n_samples
-    } else {
-        0
-    });
-    let mut f_act = pre_force; // held F_e, or delivered F_p
-    let mut f_m = 0.0; // held hybrid motor force
-    let mut saturated = false;
+        let n_samples = (n_steps / steps_per_sample + 2) as usize;
+        let history: Vec<f64> = Vec::with_capacity(if actuator.is_pneumatic() {
+            n_samples
+        } else {
+            0
+        });
+        let f_act = pre_force;
+        let f_m = 0.0;
 
-    let pneumatic = actuator.is_pneumatic();
-    let free = params.contact.body_mass_kg.is_some();
-    let mut st = State {
-        x_r,
-        v_r,
-        x_p,
-        v_p,
-        x_h: 0.0,
-        v_h: 0.0,
-        ev: Eval::default(),
-    };
-    st.ev = forces.eval_for(pneumatic, free, &st, f_act, f_m);
-    let mut obs = Observer::default();
+        let pneumatic = actuator.is_pneumatic();
+        let free = params.contact.body_mass_kg.is_some();
+        let mut st = State {
+            x_r,
+            v_r,
+            x_p,
+            v_p,
+            x_h: 0.0,
+            v_h: 0.0,
+            ev: Eval::default(),
+        };
+        st.ev = forces.eval_for(pneumatic, free, &st, f_act, f_m);
 
-    // Every step is recorded; the trace is decimated to `max_trace_rows` once the length of
-    // the observation is known (Trace::decimated keeps the peak).
-    let mut trace = options.record_trace.then(|| {
-        // Capped: a settled run usually ends long before the observation's upper bound.
-        let rows = ((n_steps + 2) as usize).min(1 << 16);
-        Trace {
-            time_s: Vec::with_capacity(rows),
-            desired_position_m: Vec::with_capacity(rows),
-            arm_position_m: Vec::with_capacity(rows),
-            arm_velocity_m_per_s: Vec::with_capacity(rows),
-            piston_position_m: Vec::with_capacity(if pneumatic { rows } else { 0 }),
-            impact_force_n: Vec::with_capacity(rows),
-            actuator_force_n: Vec::with_capacity(rows),
-            motor_force_n: Vec::with_capacity(rows),
-            friction_force_n: Vec::with_capacity(rows),
-        }
-    });
-    let record = |trace: &mut Option<Trace>, t: f64, x_d: f64, st: &State, f_act, f_m| {
-        if let Some(tr) = trace.as_mut() {
+        // Every step is recorded; the trace is decimated to `max_trace_rows` once the length
+        // of the observation is known (Trace::decimated keeps the peak).
+        let trace = options.record_trace.then(|| {
+            // Capped: a settled run usually ends long before the observation's upper bound.
+            let rows = ((n_steps + 2) as usize).min(1 << 16);
+            Trace {
+                time_s: Vec::with_capacity(rows),
+                desired_position_m: Vec::with_capacity(rows),
+                arm_position_m: Vec::with_capacity(rows),
+                arm_velocity_m_per_s: Vec::with_capacity(rows),
+                piston_position_m: Vec::with_capacity(if pneumatic { rows } else { 0 }),
+                impact_force_n: Vec::with_capacity(rows),
+                actuator_force_n: Vec::with_capacity(rows),
+                motor_force_n: Vec::with_capacity(rows),
+                friction_force_n: Vec::with_capacity(rows),
+            }
+        });
+        let bound_consts = EnergyBound {
+            k_contact: contact.series_stiffness_n_per_m,
+            k_air: forces.k_air,
+            m_arm: model.arm_mass_kg,
+            m_piston: model.piston_mass_kg.unwrap_or(1.0),
+            damping: match contact.damping {
+                hpea_contact::ContactDamping::None => (0.0, 0.0),
+                hpea_contact::ContactDamping::Linear {
+                    coefficient_n_s_per_m,
+                } => (coefficient_n_s_per_m, 0.0),
+                hpea_contact::ContactDamping::HuntCrossley { alpha_s_per_m } => {
+                    (0.0, alpha_s_per_m)
+                }
+            },
+        };
+        let mut run = Run {
+            params,
+            actuator,
+            options,
+            model,
+            dt,
+            v0,
+            steps_per_sample,
+            delay_steps,
+            n_steps,
+            forces,
+            ctrl,
+            x_d0,
+            history,
+            f_act,
+            f_m,
+            saturated: false,
+            pneumatic,
+            free,
+            st,
+            obs: Observer::default(),
+            trace,
+            bound_consts,
+            detection_time: None,
+            stop_step: None,
+            stopped_at: None,
+            main_at_limit: 0,
+            motor_at_limit: actuator != Actuator::Hybrid,
+            last_sat: false,
+            candidate: None,
+            settling: None,
+            unbounded: None,
+            bound_now: None,
+            last_recorded: 0,
+            n: 0,
+        };
+        run.record(0.0, x_d0);
+        Ok(run)
+    }
+
+    /// Appends the current state to the trace (when one is recorded).
+    fn record(&mut self, t: f64, x_d: f64) {
+        let (st, f_act, f_m) = (&self.st, self.f_act, self.f_m);
+        if let Some(tr) = self.trace.as_mut() {
             tr.time_s.push(t);
             tr.desired_position_m.push(x_d);
             tr.arm_position_m.push(st.x_r);
             tr.arm_velocity_m_per_s.push(st.v_r);
-            if pneumatic {
+            if self.pneumatic {
                 tr.piston_position_m.push(st.x_p);
             }
             tr.impact_force_n.push(st.ev.f_i);
@@ -593,10 +771,10 @@ pub fn simulate(
             tr.motor_force_n.push(f_m);
             tr.friction_force_n.push(st.ev.f_f);
         }
-    };
-    record(&mut trace, 0.0, x_d0, &st, f_act, f_m);
+    }
 
-    let non_finite = |st: &State, t: f64| {
+    fn non_finite(&self, t: f64) -> Option<ImpactError> {
+        let st = &self.st;
         [
             ("x_r", st.x_r),
             ("x_r'", st.v_r),
@@ -606,131 +784,124 @@ pub fn simulate(
         .into_iter()
         .find(|(_, v)| !v.is_finite())
         .map(|(variable, value)| ImpactError::NonFinite {
-            actuator,
+            actuator: self.actuator,
             time_s: t,
             variable,
             value,
         })
-    };
-    // Protective stop: detection at a sample, effect a whole number of samples later.
-    let stop = params.stop.as_ref();
-    let mut detection_time: Option<f64> = None;
-    let mut stop_step: Option<u64> = None;
-    let mut stopped_at: Option<(f64, AfterStop)> = None; // (frozen x_d, reaction)
-                                                         // Settling (crate::settle): the candidate window of the stationary and separated tests.
-    let cfg = &sim.settling;
-    let bound_consts = EnergyBound {
-        k_contact: forces.contact.series_stiffness_n_per_m,
-        k_air: forces.k_air,
-        m_arm: model.arm_mass_kg,
-        m_piston: model.piston_mass_kg.unwrap_or(1.0),
-        damping: match forces.contact.damping {
-            hpea_contact::ContactDamping::None => (0.0, 0.0),
-            hpea_contact::ContactDamping::Linear {
-                coefficient_n_s_per_m,
-            } => (coefficient_n_s_per_m, 0.0),
-            hpea_contact::ContactDamping::HuntCrossley { alpha_s_per_m } => (0.0, alpha_s_per_m),
-        },
-    };
-    let mut main_at_limit = 0_u64;
-    let mut motor_at_limit = actuator != Actuator::Hybrid;
-    let mut last_sat = false;
-    let mut candidate: Option<(u64, SettledBy)> = None;
-    let mut settling: Option<Settling> = None;
-    let mut unbounded: Option<String> = None;
-    // The latest energy bound while the drive is fixed (None while it is not).
-    let mut bound_now: Option<f64> = None;
-    let mut last_recorded = 0_u64;
-    let mut n = 0_u64;
-    while n < n_steps {
+    }
+
+    /// The controller events at the current step (a new sample, the delayed pneumatic
+    /// force, the settling test) and the end of the next segment of held forces: `None`
+    /// when the observation is over.
+    pub(crate) fn events(&mut self) -> Result<Option<u64>, ImpactError> {
+        let n = self.n;
+        if n >= self.n_steps {
+            return Ok(None);
+        }
+        let (dt, v0, x_d0) = (self.dt, self.v0, self.x_d0);
+        let params: &'a ImpactParams = self.params;
+        let sim = &params.simulation;
+        let steps_per_sample = self.steps_per_sample;
+        let delay_steps = self.delay_steps;
+        let pneumatic = self.pneumatic;
+        let free = self.free;
+        let actuator = self.actuator;
+        let stop = params.stop.as_ref();
         let t = n as f64 * dt;
         // Controller events at step n: a new sample, and the delayed pneumatic force.
         let mut changed = false;
         if n % steps_per_sample == 0 {
-            if let Some(e) = non_finite(&st, t) {
+            if let Some(e) = self.non_finite(t) {
                 return Err(e);
             }
-            if let (Some(p), None) = (stop, detection_time) {
-                if p.fires(st.ev.f_i, st.x_r - (x_d0 + v0 * t)) {
-                    detection_time = Some(t);
+            if let (Some(p), None) = (stop, self.detection_time) {
+                if p.fires(self.st.ev.f_i, self.st.x_r - (x_d0 + v0 * t)) {
+                    self.detection_time = Some(t);
                     let samples = (p.reaction_time_s / sim.controller_period_s - 1e-9)
                         .ceil()
                         .max(0.0) as u64;
-                    stop_step = Some(n + samples * steps_per_sample);
+                    self.stop_step = Some(n + samples * steps_per_sample);
                 }
             }
-            if stopped_at.is_none() && stop_step == Some(n) {
+            if self.stopped_at.is_none() && self.stop_step == Some(n) {
                 let after = stop.map_or(AfterStop::Track, |p| p.after);
-                stopped_at = Some((x_d0 + v0 * t, after));
-                obs.after_stop = true;
-                obs.peak_after_stop = st.ev.f_i;
+                self.stopped_at = Some((x_d0 + v0 * t, after));
+                self.obs.after_stop = true;
+                self.obs.peak_after_stop = self.st.ev.f_i;
             }
-            let (x_d, v_d, after) = match stopped_at {
+            let (x_d, v_d, after) = match self.stopped_at {
                 Some((x, after)) => (x, 0.0, Some(after)),
                 None => (x_d0 + v0 * t, v0, None),
             };
-            let e = st.x_r - x_d;
-            let de = st.v_r - v_d;
+            let e = self.st.x_r - x_d;
+            let de = self.st.v_r - v_d;
             let (cmd, sat) = match after {
                 // Power removed: the electric motor's torque is cut; a vented pneumatic
                 // actuator is commanded to zero force (delivered after t_d).
                 Some(AfterStop::Vent) => (0.0, false),
                 Some(AfterStop::Hold) if !pneumatic => (0.0, false),
                 // Hold: the pressures (the delivered force) stay as they are.
-                Some(AfterStop::Hold) => (f_act, false),
-                _ => ctrl.main(e, de),
+                Some(AfterStop::Hold) => (self.f_act, false),
+                _ => self.ctrl.main(e, de),
             };
-            saturated |= sat;
+            self.saturated |= sat;
             // Consecutive samples commanding the main actuator's positive limit.
-            main_at_limit = if sat && cmd > 0.0 {
-                main_at_limit + 1
+            self.main_at_limit = if sat && cmd > 0.0 {
+                self.main_at_limit + 1
             } else {
                 0
             };
-            last_sat = sat;
+            self.last_sat = sat;
             if pneumatic {
-                history.push(cmd);
+                self.history.push(cmd);
             } else {
-                f_act = cmd;
+                self.f_act = cmd;
             }
             if actuator == Actuator::Hybrid {
                 let (m, sat_m) = match after {
                     Some(AfterStop::Hold | AfterStop::Vent) => (0.0, false),
-                    _ => ctrl.motor(e, de),
+                    _ => self.ctrl.motor(e, de),
                 };
-                saturated |= sat_m;
-                motor_at_limit = sat_m && m > 0.0;
-                last_sat |= sat_m;
-                f_m = m;
+                self.saturated |= sat_m;
+                self.motor_at_limit = sat_m && m > 0.0;
+                self.last_sat |= sat_m;
+                self.f_m = m;
             }
             changed = true;
         }
-        let holding = matches!(stopped_at, Some((_, AfterStop::Hold)));
+        let holding = matches!(self.stopped_at, Some((_, AfterStop::Hold)));
         if pneumatic && !holding && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
             let k = ((n - delay_steps) / steps_per_sample) as usize;
-            if let Some(&f) = history.get(k) {
-                f_act = f;
+            if let Some(&f) = self.history.get(k) {
+                self.f_act = f;
                 changed = true;
             }
         }
         if changed {
-            st.ev = forces.eval_for(pneumatic, free, &st, f_act, f_m);
+            self.st.ev = self
+                .forces
+                .eval_for(pneumatic, free, &self.st, self.f_act, self.f_m);
         }
-        if n % steps_per_sample == 0 && settling.is_none() {
+        if n % steps_per_sample == 0 && self.settling.is_none() {
+            let cfg = &sim.settling;
+            let ctrl = &self.ctrl;
+            let (st, obs) = (&self.st, &mut self.obs);
+            let (f_act, f_m) = (self.f_act, self.f_m);
             let t = n as f64 * dt;
             let band = cfg.band_n(obs.peak);
             let rel_r = st.x_r - st.x_h;
             if rel_r.abs() > cfg.max_excursion_m
                 || (pneumatic && (st.x_p - st.x_r).abs() > cfg.max_excursion_m)
             {
-                unbounded = Some(format!(
+                self.unbounded = Some(format!(
                     "the response grows without bound (unstable): at {t:.3} s the arm is {rel_r:.3} m from the contact surface, beyond simulation.settling.max_excursion_m = {} m",
                     cfg.max_excursion_m
                 ));
-                n_steps = n;
-                break;
+                self.n_steps = n;
+                return Ok(None);
             }
-            let after = stopped_at.map(|(_, a)| a);
+            let after = self.stopped_at.map(|(_, a)| a);
             // 1. Energy bound: the drive is fixed for good (constrained body only).
             let fixed = !free
                 && if !ctrl.on {
@@ -742,22 +913,24 @@ pub fn simulate(
                             f_act == 0.0
                                 && f_m == 0.0
                                 && (!pneumatic
-                                    || n >= stop_step.unwrap_or(0) + delay_steps + steps_per_sample)
+                                    || n >= self.stop_step.unwrap_or(0)
+                                        + delay_steps
+                                        + steps_per_sample)
                         }
                         Some(AfterStop::Track) => false,
                         // A configured detector that has not fired may still change the
                         // drive, unless it can never fire (checked against the bound below).
                         None => {
                             v0 > 0.0
-                                && main_at_limit * steps_per_sample
+                                && self.main_at_limit * steps_per_sample
                                     >= delay_steps + steps_per_sample
                                 && f_act == ctrl.limit
-                                && motor_at_limit
+                                && self.motor_at_limit
                         }
                     }
                 };
             if !fixed {
-                bound_now = None;
+                self.bound_now = None;
             }
             if fixed {
                 let snap = Snapshot {
@@ -769,11 +942,11 @@ pub fn simulate(
                     f_m,
                     pneumatic,
                 };
-                let (f_bound, x_max, v_max) = energy_bound(&bound_consts, &snap);
+                let (f_bound, x_max, v_max) = energy_bound(&self.bound_consts, &snap);
                 // Saturation that stays: the lower bound of every later unclipped command.
                 // A detector that has not fired must be one that never can: a force
                 // threshold above every later force.
-                let detector_quiet = match (stop, detection_time) {
+                let detector_quiet = match (stop, self.detection_time) {
                     (Some(p), None) => p.threshold_n.is_some_and(|t| f_bound < t),
                     _ => true,
                 };
@@ -788,14 +961,14 @@ pub fn simulate(
                     } else {
                         true
                     };
-                bound_now = stays.then_some(f_bound);
+                self.bound_now = stays.then_some(f_bound);
                 // Settled when nothing later can exceed the peak by more than the band, and
                 // the peak itself has been seen: the force has come down from it, or the
                 // system rests at its equilibrium (the bound within the band of the static
                 // force F_a + F_m).
                 let past_peak = st.ev.f_i < obs.peak - band || f_bound - (f_act + f_m) <= band;
                 if stays && f_bound <= obs.peak + band && past_peak {
-                    settling = Some(Settling {
+                    self.settling = Some(Settling {
                         settled: true,
                         settled_by: Some(SettledBy::EnergyBound),
                         settled_at_s: Some(t),
@@ -805,7 +978,7 @@ pub fn simulate(
                 }
             }
             // 2. Stationary against a fixed set point; 3. a free body moving away.
-            if settling.is_none() {
+            if self.settling.is_none() {
                 let vb = cfg.velocity_band_m_per_s;
                 let set_point_fixed = !ctrl.on || v0 == 0.0 || after.is_some();
                 let at_rest =
@@ -816,16 +989,16 @@ pub fn simulate(
                 let separated = free
                     && !obs.in_contact
                     && obs.run_max == 0.0
-                    && !last_sat
+                    && !self.last_sat
                     && st.v_h - st.v_r > vb
                     && st.v_h >= v_d;
-                let holds = match candidate {
+                let holds = match self.candidate {
                     Some((_, SettledBy::Stationary)) => stationary,
                     Some((_, SettledBy::Separated)) => separated,
                     _ => false,
                 };
                 if !holds {
-                    candidate = if stationary {
+                    self.candidate = if stationary {
                         Some((n, SettledBy::Stationary))
                     } else if separated {
                         Some((n, SettledBy::Separated))
@@ -834,9 +1007,9 @@ pub fn simulate(
                     };
                     obs.run_min = st.ev.f_i;
                     obs.run_max = st.ev.f_i;
-                } else if let Some((since, by)) = candidate {
+                } else if let Some((since, by)) = self.candidate {
                     if (n - since) as f64 * dt >= cfg.hold_s - 0.5 * dt {
-                        settling = Some(Settling {
+                        self.settling = Some(Settling {
                             settled: true,
                             settled_by: Some(by),
                             settled_at_s: Some(t),
@@ -846,9 +1019,9 @@ pub fn simulate(
                     }
                 }
             }
-            if settling.is_some() && sim.observation == Observation::Settled {
-                n_steps = n;
-                break;
+            if self.settling.is_some() && sim.observation == Observation::Settled {
+                self.n_steps = n;
+                return Ok(None);
             }
         }
         // The next event: a sample, a delayed-force update, or the end of the window.
@@ -860,109 +1033,126 @@ pub fn simulate(
         } else {
             delay_steps + ((n - delay_steps) / steps_per_sample + 1) * steps_per_sample
         };
-        let mut end = next_sample.min(next_delayed).min(n_steps);
-        if trace.is_some() {
+        let mut end = next_sample.min(next_delayed).min(self.n_steps);
+        if self.trace.is_some() {
             // Record every step: segments end there.
             end = end.min(n + 1);
         }
-        let held = (f_act, f_m);
-        match (pneumatic, free) {
-            (true, false) => forces.segment::<true, false>(&mut st, &mut obs, held, (n, end), dt),
-            (false, false) => forces.segment::<false, false>(&mut st, &mut obs, held, (n, end), dt),
-            (true, true) => forces.segment::<true, true>(&mut st, &mut obs, held, (n, end), dt),
-            (false, true) => forces.segment::<false, true>(&mut st, &mut obs, held, (n, end), dt),
-        }
-        n = end;
-        if trace.is_some() {
-            let t_rec = n as f64 * dt;
-            let x_d = stopped_at.map_or(x_d0 + v0 * t_rec, |(x, _)| x);
-            record(&mut trace, t_rec, x_d, &st, f_act, f_m);
-            last_recorded = n;
-        }
+        Ok(Some(end))
     }
-    let observed_s = n_steps as f64 * dt;
-    if trace.is_some() && last_recorded != n_steps {
-        // Observation ended early (settled or unbounded): the state it ended in.
-        let x_d = stopped_at.map_or(x_d0 + v0 * observed_s, |(x, _)| x);
-        record(&mut trace, observed_s, x_d, &st, f_act, f_m);
-    }
-    if let Some(e) = non_finite(&st, observed_s) {
-        return Err(e);
-    }
-    let trace = trace.map(|t| t.decimated(options.max_trace_rows));
-    if settling.is_none() && unbounded.is_none() {
-        if let Some(b) = bound_now {
-            // The drive stayed fixed but the energy had not decayed to the peak: every later
-            // force is still bounded, by more than the peak. The verdict is taken on the bound.
-            settling = Some(Settling {
-                settled: true,
-                settled_by: Some(SettledBy::EnergyBound),
-                settled_at_s: Some(observed_s),
-                force_bound_n: Some(b),
-                reason: None,
-            });
-        }
-    }
-    let settling = settling.unwrap_or_else(|| Settling {
-        settled: false,
-        settled_by: None,
-        settled_at_s: None,
-        force_bound_n: None,
-        reason: Some(unbounded.unwrap_or_else(|| match sim.observation {
-            Observation::Settled => format!(
-                "the contact had not settled after {:.3} s (simulation.settling.max_observation_s): the force or the motion was still changing",
-                observed_s
-            ),
-            Observation::Window => format!(
-                "observed for a fixed window of {observed_s:.3} s (simulation.observation = \"window\"), and the contact had not settled by its end"
-            ),
-        })),
-    });
-    let Observer {
-        peak,
-        t_peak,
-        first_peak,
-        t_first_peak,
-        contact_made,
-        lost_time,
-        contacts,
-        peak_after_stop,
-        ..
-    } = obs;
 
-    let k_h = params.contact.body_stiffness_n_per_m;
-    let k_c = params.contact.cover_stiffness_n_per_m;
-    Ok(ImpactResult {
-        actuator,
-        speed_m_per_s: v0,
-        contact_distance_m: model.contact_distance_m,
-        observation: sim.observation,
-        observed_s,
-        settled: settling.settled,
-        settling,
-        dt_s: dt,
-        controller_period_s: sim.controller_period_s,
-        peak_force_n: peak,
-        time_of_peak_s: t_peak,
-        first_contact_peak_force_n: first_peak,
-        time_of_first_contact_peak_s: t_first_peak,
-        max_body_deflection_m: peak / k_h,
-        max_cover_deflection_m: peak / k_c,
-        contact_made,
-        contact_lost: lost_time.is_some(),
-        contact_lost_time_s: lost_time,
-        contact_count: contacts,
-        final_force_n: st.ev.f_i,
-        actuator_saturated: saturated,
-        air_stiffness_n_per_m: model.air_stiffness_n_per_m,
-        air_stiffness_model: model.air_stiffness_model,
-        detection_time_s: detection_time,
-        stop_time_s: stopped_at.map(|_| stop_step.unwrap_or(0) as f64 * dt),
-        peak_force_after_stop_n: stopped_at.map(|_| peak_after_stop),
-        after_stop: stopped_at.map(|(_, a)| a),
-        model,
-        trace,
-    })
+    /// The segment that [`Run::events`] asked for has been integrated up to step `end`.
+    pub(crate) fn advance(&mut self, end: u64) {
+        self.n = end;
+        if self.trace.is_some() {
+            let t_rec = end as f64 * self.dt;
+            let x_d = self
+                .stopped_at
+                .map_or(self.x_d0 + self.v0 * t_rec, |(x, _)| x);
+            self.record(t_rec, x_d);
+            self.last_recorded = end;
+        }
+    }
+
+    /// The summary of the run, once [`Run::events`] has returned `None`.
+    pub(crate) fn finish(mut self) -> Result<ImpactResult, ImpactError> {
+        let (dt, v0, x_d0) = (self.dt, self.v0, self.x_d0);
+        let sim = &self.params.simulation;
+        let n_steps = self.n_steps;
+        let observed_s = n_steps as f64 * dt;
+        if self.trace.is_some() && self.last_recorded != n_steps {
+            // Observation ended early (settled or unbounded): the state it ended in.
+            let x_d = self.stopped_at.map_or(x_d0 + v0 * observed_s, |(x, _)| x);
+            self.record(observed_s, x_d);
+        }
+        if let Some(e) = self.non_finite(observed_s) {
+            return Err(e);
+        }
+        let trace = self
+            .trace
+            .take()
+            .map(|t| t.decimated(self.options.max_trace_rows));
+        let mut settling = self.settling.take();
+        if settling.is_none() && self.unbounded.is_none() {
+            if let Some(b) = self.bound_now {
+                // The drive stayed fixed but the energy had not decayed to the peak: every
+                // later force is still bounded, by more than the peak. The verdict is taken
+                // on the bound.
+                settling = Some(Settling {
+                    settled: true,
+                    settled_by: Some(SettledBy::EnergyBound),
+                    settled_at_s: Some(observed_s),
+                    force_bound_n: Some(b),
+                    reason: None,
+                });
+            }
+        }
+        let unbounded = self.unbounded.take();
+        let settling = settling.unwrap_or_else(|| Settling {
+            settled: false,
+            settled_by: None,
+            settled_at_s: None,
+            force_bound_n: None,
+            reason: Some(unbounded.unwrap_or_else(|| match sim.observation {
+                Observation::Settled => format!(
+                    "the contact had not settled after {:.3} s (simulation.settling.max_observation_s): the force or the motion was still changing",
+                    observed_s
+                ),
+                Observation::Window => format!(
+                    "observed for a fixed window of {observed_s:.3} s (simulation.observation = \"window\"), and the contact had not settled by its end"
+                ),
+            })),
+        });
+        let Observer {
+            peak,
+            t_peak,
+            first_peak,
+            t_first_peak,
+            contact_made,
+            lost,
+            lost_time,
+            contacts,
+            peak_after_stop,
+            ..
+        } = self.obs;
+        let lost_time = lost.then_some(lost_time);
+        let stopped_at = self.stopped_at;
+        let model = self.model;
+
+        let k_h = self.params.contact.body_stiffness_n_per_m;
+        let k_c = self.params.contact.cover_stiffness_n_per_m;
+        Ok(ImpactResult {
+            actuator: self.actuator,
+            speed_m_per_s: v0,
+            contact_distance_m: model.contact_distance_m,
+            observation: sim.observation,
+            observed_s,
+            settled: settling.settled,
+            settling,
+            dt_s: dt,
+            controller_period_s: sim.controller_period_s,
+            peak_force_n: peak,
+            time_of_peak_s: t_peak,
+            first_contact_peak_force_n: first_peak,
+            time_of_first_contact_peak_s: t_first_peak,
+            max_body_deflection_m: peak / k_h,
+            max_cover_deflection_m: peak / k_c,
+            contact_made,
+            contact_lost: lost_time.is_some(),
+            contact_lost_time_s: lost_time,
+            contact_count: contacts as u32,
+            final_force_n: self.st.ev.f_i,
+            actuator_saturated: self.saturated,
+            air_stiffness_n_per_m: model.air_stiffness_n_per_m,
+            air_stiffness_model: model.air_stiffness_model,
+            detection_time_s: self.detection_time,
+            stop_time_s: stopped_at.map(|_| self.stop_step.unwrap_or(0) as f64 * dt),
+            peak_force_after_stop_n: stopped_at.map(|_| peak_after_stop),
+            after_stop: stopped_at.map(|(_, a)| a),
+            model,
+            trace,
+        })
+    }
 }
 
 /// Runs every actuator in `actuators` with the same parameters.

@@ -2,7 +2,9 @@
 //! lumped model here ([`Lumped`]), the full plant-and-controller model in `hpea-coupled`
 //! (`hpea_coupled::FullModel`), or a closure.
 
-use crate::{simulate, Actuator, ImpactError, ImpactParams, ImpactResult, RunOptions};
+use crate::{
+    simulate, simulate_batch, Actuator, ImpactError, ImpactParams, ImpactResult, RunOptions,
+};
 
 /// Why one simulation at a design point failed. The message is the underlying error's, so
 /// a sweep row's `note` reads the same whatever model produced it.
@@ -34,6 +36,17 @@ pub trait Simulator: Sync {
         params: &ImpactParams,
         actuator: Actuator,
     ) -> Result<ImpactResult, SimulationError>;
+
+    /// Simulates several impacts, the results in job order, each the one
+    /// [`Simulator::simulate`] gives. The default runs them one after the other; [`Lumped`]
+    /// integrates them side by side in lanes ([`crate::batch`]), with the same results bit
+    /// for bit.
+    fn simulate_many(
+        &self,
+        jobs: &[(&ImpactParams, Actuator)],
+    ) -> Vec<Result<ImpactResult, SimulationError>> {
+        jobs.iter().map(|&(p, a)| self.simulate(p, a)).collect()
+    }
 }
 
 /// The lumped model of section VII (eqs. 28-44, [`simulate`]) with [`RunOptions`] (default:
@@ -51,6 +64,16 @@ impl Simulator for Lumped {
         actuator: Actuator,
     ) -> Result<ImpactResult, SimulationError> {
         Ok(simulate(params, actuator, self.options)?)
+    }
+
+    fn simulate_many(
+        &self,
+        jobs: &[(&ImpactParams, Actuator)],
+    ) -> Vec<Result<ImpactResult, SimulationError>> {
+        simulate_batch(jobs, self.options)
+            .into_iter()
+            .map(|r| r.map_err(SimulationError::from))
+            .collect()
     }
 }
 

@@ -1,0 +1,120 @@
+//! The number type the contact law and the lumped impact step are written over: `f64` for
+//! one impact, or a vector of lanes (`hpea_impact::batch`) for several impacts integrated in
+//! lockstep. One description of the physics serves both: every operation is lane-wise and
+//! IEEE-754 exact in the same order, so a lane gives the bits the scalar path gives.
+//!
+//! Branches are written as masks and selects ([`Real::select`]); both arms are evaluated, the
+//! mask picks one per lane.
+
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+/// A real number, or several side by side (lanes). Every operation is lane-wise and rounds as
+/// the `f64` operation of the same name does.
+pub trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// One truth value per lane.
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
+    /// The same value in every lane.
+    fn splat(v: f64) -> Self;
+    /// `self > other`, per lane (false with a NaN).
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `self < other`, per lane (false with a NaN).
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self <= other`, per lane (false with a NaN).
+    fn le(self, other: Self) -> Self::Mask;
+    /// `|self|`.
+    fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign of `sign` ([`f64::copysign`]).
+    fn copysign(self, sign: Self) -> Self;
+    /// [`f64::max`]: the larger, and the other operand when one is NaN.
+    fn max(self, other: Self) -> Self;
+    /// [`f64::min`]: the smaller, and the other operand when one is NaN.
+    fn min(self, other: Self) -> Self;
+    /// `t` where `mask` holds, else `f`, per lane.
+    fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        f64::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn select(mask: bool, t: Self, f: Self) -> Self {
+        if mask {
+            t
+        } else {
+            f
+        }
+    }
+}
+
+/// The contact law of [`crate::ContactModel::force_n`] over any [`Real`]: `k = K_hc` and the
+/// damping's coefficient per lane, one damping kind for all lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactLaw<T> {
+    /// `K_hc`, eq. 41, N/m.
+    pub series_stiffness_n_per_m: T,
+    /// The damping kind and its coefficient.
+    pub damping: DampingLaw<T>,
+}
+
+/// [`crate::ContactDamping`] with its coefficient as a [`Real`].
+#[derive(Debug, Clone, Copy)]
+pub enum DampingLaw<T> {
+    /// No damping.
+    None,
+    /// `F = K_hc x + c x'` with `c` in N s/m.
+    Linear(T),
+    /// `F = K_hc x (1 + alpha x')` with `alpha` in s/m.
+    HuntCrossley(T),
+}
+
+impl<T: Real> ContactLaw<T> {
+    /// Eqs. 40-41 with the optional damping: the force for penetration `x_m` (positive into
+    /// the body) and its rate; zero out of contact (`x_m <= 0`), never negative.
+    #[inline(always)]
+    pub fn force_n(&self, x_m: T, v_m_per_s: T) -> T {
+        let k = self.series_stiffness_n_per_m;
+        let f = match self.damping {
+            DampingLaw::None => k * x_m,
+            DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
+            DampingLaw::HuntCrossley(alpha) => k * x_m * (T::splat(1.0) + alpha * v_m_per_s),
+        };
+        let zero = T::splat(0.0);
+        T::select(x_m.le(zero), zero, f.max(zero))
+    }
+}
