@@ -35,7 +35,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use hpea_contact::{ContactPressure, ContactSurface, HertzMaterial, PressureMeasure};
-use hpea_impact::{Actuator, ContactPointModel, ImpactParams};
+use hpea_impact::{Actuator, ContactPointModel, ImpactParams, ImpactResult};
 pub use hpea_impact::{Lumped, SimulationError, Simulator};
 use hpea_iso15066::{
     annex_a, assess_force, BodyRegion, ContactType, LimitSet, LimitSetId, Outcome,
@@ -46,7 +46,10 @@ use sha2::{Digest, Sha256};
 
 pub mod search;
 pub mod sink;
-pub use search::{largest_passing_speed, Evaluation, SpeedSample, SpeedSearch, SpeedSearchResult};
+pub use search::{
+    largest_passing_speed, largest_passing_speed_many, Evaluation, SpeedSample, SpeedSearch,
+    SpeedSearchResult,
+};
 pub use sink::{CsvSink, Sink, SummarySink};
 
 /// Points evaluated per parallel chunk before they are written.
@@ -540,6 +543,37 @@ pub fn verdict_label(verdict: Outcome, points: u64, pressure_not_assessed: u64) 
 
 /// Evaluates one design point. Never panics; a failed simulation is an `ERROR` row.
 pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &dyn Simulator) -> PointResult {
+    let params = spec.params_for(point);
+    assess_point(spec, point, sim.simulate(&params, point.actuator))
+}
+
+/// Evaluates several design points with one [`Simulator::simulate_many`] call (the lumped
+/// model integrates them side by side in lanes, [`hpea_impact::batch`]); every row is the
+/// one [`evaluate`] gives, in the order of `points`.
+pub fn evaluate_many(
+    spec: &SweepSpec,
+    points: &[DesignPoint],
+    sim: &dyn Simulator,
+) -> Vec<PointResult> {
+    let params: Vec<ImpactParams> = points.iter().map(|p| spec.params_for(p)).collect();
+    let jobs: Vec<(&ImpactParams, Actuator)> = params
+        .iter()
+        .zip(points)
+        .map(|(p, pt)| (p, pt.actuator))
+        .collect();
+    sim.simulate_many(&jobs)
+        .into_iter()
+        .zip(points)
+        .map(|(r, pt)| assess_point(spec, pt, r))
+        .collect()
+}
+
+/// The row of one design point from its simulation: the force and pressure verdicts.
+fn assess_point(
+    spec: &SweepSpec,
+    point: &DesignPoint,
+    simulated: Result<ImpactResult, SimulationError>,
+) -> PointResult {
     let c = &spec.contact_points[point.contact];
     let contact_type = c.contact_type();
     let mut row = PointResult {
@@ -564,8 +598,7 @@ pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &dyn Simulator) -> P
         verdict: Outcome::Error,
         note: String::new(),
     };
-    let params = spec.params_for(point);
-    let r = match sim.simulate(&params, point.actuator) {
+    let r = match simulated {
         Ok(r) => r,
         Err(e) => {
             row.note = e.to_string();
@@ -1087,10 +1120,17 @@ pub fn evaluate_into(
     while points.peek().is_some() {
         batch.clear();
         batch.extend(points.by_ref().take(CHUNK));
+        // Tasks of a few lane vectors each (at least four tasks per worker); the rows do not
+        // depend on how the points are split.
+        let per_task = (batch.len() / (4 * pool.current_num_threads()))
+            .clamp(hpea_impact::batch::LANES, 8 * hpea_impact::batch::LANES);
         let rows: Vec<PointResult> = pool.install(|| {
             batch
-                .par_iter()
-                .map(|point| evaluate(spec, point, sim))
+                .par_chunks(per_task)
+                .map(|points| evaluate_many(spec, points, sim))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flatten()
                 .collect()
         });
         for sink in sinks.iter_mut() {
@@ -1684,7 +1724,20 @@ pub fn max_speed(
         s.speeds_m_per_s = vec![v];
         evaluate(&s, &s.point(0), sim)
     };
-    let r = largest_passing_speed(eval, search)?;
+    // The scan's speeds several at a time (in lanes, for the lumped model).
+    let eval_many = |speeds: &[f64]| {
+        let mut s = probe.clone();
+        s.speeds_m_per_s = speeds.to_vec();
+        // Numbered 0 each, as `eval` numbers its one point.
+        let points: Vec<DesignPoint> = (0..speeds.len() as u64)
+            .map(|i| DesignPoint {
+                index: 0,
+                ..s.point(i)
+            })
+            .collect();
+        evaluate_many(&s, &points, sim)
+    };
+    let r = largest_passing_speed_many(eval, eval_many, search)?;
     out.max_speed_m_per_s = r.largest_passing;
     out.converged = r.converged;
     out.iterations = r.refinement.len() as u32;
@@ -1711,7 +1764,6 @@ pub fn max_speed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hpea_impact::ImpactResult;
     use hpea_iso15066::worst;
 
     fn paper_point(region: BodyRegion, constrained: bool) -> ContactPoint {

@@ -204,6 +204,27 @@ where
     F: Fn(f64) -> T + Sync,
     T: Evaluation + Clone + Send,
 {
+    largest_passing_speed_many(
+        &eval,
+        |speeds: &[f64]| speeds.iter().map(|&v| eval(v)).collect(),
+        search,
+    )
+}
+
+/// [`largest_passing_speed`] with `eval_many`, which evaluates several speeds at once (the
+/// evaluations `eval` would give, in order): the scan hands it groups of
+/// [`hpea_impact::batch::LANES`] speeds, in parallel; the refinement calls `eval`. The
+/// result is the same as with `eval` alone.
+pub fn largest_passing_speed_many<T, F, M>(
+    eval: F,
+    eval_many: M,
+    search: &SpeedSearch,
+) -> Result<SpeedSearchResult<T>, SweepError>
+where
+    F: Fn(f64) -> T + Sync,
+    M: Fn(&[f64]) -> Vec<T> + Sync,
+    T: Evaluation + Clone + Send,
+{
     search.validate()?;
     let sample = |v: f64| SpeedSample {
         speed: v,
@@ -211,7 +232,19 @@ where
     };
     let mut scan: Vec<SpeedSample<T>> = Vec::new();
     for chunk in search.scan_speeds().chunks(SCAN_CHUNK) {
-        let done: Vec<SpeedSample<T>> = chunk.par_iter().map(|&v| sample(v)).collect();
+        let done: Vec<SpeedSample<T>> = chunk
+            .par_chunks(hpea_impact::batch::LANES)
+            .map(|speeds| {
+                speeds
+                    .iter()
+                    .zip(eval_many(speeds))
+                    .map(|(&speed, evaluation)| SpeedSample { speed, evaluation })
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
+            .collect();
         let stop = done.iter().any(|s| !s.evaluation.outcome().is_pass());
         scan.extend(done);
         if stop {
