@@ -36,6 +36,8 @@ pub trait Real:
     fn min(self, other: Self) -> Self;
     /// `t` where `mask` holds, else `f`, per lane.
     fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
+    /// Whether `mask` holds in any lane (to skip work no lane needs).
+    fn any(mask: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -79,6 +81,10 @@ impl Real for f64 {
         } else {
             f
         }
+    }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
     }
 }
 

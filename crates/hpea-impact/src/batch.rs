@@ -138,6 +138,10 @@ impl<const N: usize> Real for Lanes<N> {
             f64::from_bits((t.0[i].to_bits() & m.0[i]) | (f.0[i].to_bits() & !m.0[i]))
         }))
     }
+    #[inline(always)]
+    fn any(m: LaneMask<N>) -> bool {
+        m.0.iter().fold(0, |a, &b| a | b) != 0
+    }
 }
 
 impl<const N: usize> LaneMask<N> {
@@ -154,6 +158,15 @@ impl<const N: usize> LaneMask<N> {
 /// jobs of different kinds are grouped, each group integrated [`LANES`] at a time. A run
 /// with a trace is simulated alone ([`simulate`]): a trace records every step.
 pub fn simulate_batch(
+    jobs: &[(&ImpactParams, Actuator)],
+    options: RunOptions,
+) -> Vec<Result<ImpactResult, ImpactError>> {
+    simulate_lanes::<LANES>(jobs, options)
+}
+
+/// [`simulate_batch`] with `N` lanes per vector instead of [`LANES`] (the results are the
+/// same whatever `N`; the benchmarks compare lane counts with it).
+pub fn simulate_lanes<const N: usize>(
     jobs: &[(&ImpactParams, Actuator)],
     options: RunOptions,
 ) -> Vec<Result<ImpactResult, ImpactError>> {
@@ -177,7 +190,7 @@ pub fn simulate_batch(
     for k in kinds {
         let group: Vec<usize> = (0..jobs.len()).filter(|&i| kind(&jobs[i]) == k).collect();
         let (pneumatic, free, _) = k;
-        let mut lanes = LaneRuns::<LANES>::new(jobs, &group, options);
+        let mut lanes = LaneRuns::<N>::new(jobs, &group, options);
         while lanes.refill(&mut results) {
             match (pneumatic, free) {
                 (true, false) => lanes.segment::<true, false>(),
@@ -278,47 +291,42 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             .min()
             .unwrap_or(0);
         self.steps = steps;
-        let lane = |f: &dyn Fn(&Slot<'a>) -> f64| {
-            Lanes::<N>(std::array::from_fn(|i| {
-                self.slots[i].as_ref().map_or(0.0, f)
-            }))
-        };
+        let slots = &self.slots;
+        let lane = |f: fn(&Slot<'a>) -> f64| gather(slots, f);
         let mut st = State {
-            x_r: lane(&|s| s.run.st.x_r),
-            v_r: lane(&|s| s.run.st.v_r),
-            x_p: lane(&|s| s.run.st.x_p),
-            v_p: lane(&|s| s.run.st.v_p),
-            x_h: lane(&|s| s.run.st.x_h),
-            v_h: lane(&|s| s.run.st.v_h),
+            x_r: lane(|s| s.run.st.x_r),
+            v_r: lane(|s| s.run.st.v_r),
+            x_p: lane(|s| s.run.st.x_p),
+            v_p: lane(|s| s.run.st.v_p),
+            x_h: lane(|s| s.run.st.x_h),
+            v_h: lane(|s| s.run.st.v_h),
             ev: Eval {
-                a_r: lane(&|s| s.run.st.ev.a_r),
-                a_p: lane(&|s| s.run.st.ev.a_p),
-                a_h: lane(&|s| s.run.st.ev.a_h),
-                f_i: lane(&|s| s.run.st.ev.f_i),
-                f_f: lane(&|s| s.run.st.ev.f_f),
+                a_r: lane(|s| s.run.st.ev.a_r),
+                a_p: lane(|s| s.run.st.ev.a_p),
+                a_h: lane(|s| s.run.st.ev.a_h),
+                f_i: lane(|s| s.run.st.ev.f_i),
+                f_f: lane(|s| s.run.st.ev.f_f),
             },
         };
-        let mask = |f: &dyn Fn(&Slot<'a>) -> bool| {
-            LaneMask::<N>::from_fn(|i| self.slots[i].as_ref().is_some_and(f))
-        };
+        let mask =
+            |f: fn(&Slot<'a>) -> bool| LaneMask::<N>::from_fn(|i| slots[i].as_ref().is_some_and(f));
         let mut obs = Observer {
-            peak: lane(&|s| s.run.obs.peak),
-            t_peak: lane(&|s| s.run.obs.t_peak),
-            first_peak: lane(&|s| s.run.obs.first_peak),
-            t_first_peak: lane(&|s| s.run.obs.t_first_peak),
-            contact_made: mask(&|s| s.run.obs.contact_made),
-            in_contact: mask(&|s| s.run.obs.in_contact),
-            lost: mask(&|s| s.run.obs.lost),
-            lost_time: lane(&|s| s.run.obs.lost_time),
-            contacts: lane(&|s| s.run.obs.contacts),
-            after_stop: mask(&|s| s.run.obs.after_stop),
-            peak_after_stop: lane(&|s| s.run.obs.peak_after_stop),
-            run_min: lane(&|s| s.run.obs.run_min),
-            run_max: lane(&|s| s.run.obs.run_max),
+            peak: lane(|s| s.run.obs.peak),
+            n_peak: lane(|s| s.run.obs.n_peak),
+            first_peak: lane(|s| s.run.obs.first_peak),
+            n_first_peak: lane(|s| s.run.obs.n_first_peak),
+            in_contact: mask(|s| s.run.obs.in_contact),
+            lost: mask(|s| s.run.obs.lost),
+            lost_time: lane(|s| s.run.obs.lost_time),
+            contacts: lane(|s| s.run.obs.contacts),
+            after_stop: mask(|s| s.run.obs.after_stop),
+            peak_after_stop: lane(|s| s.run.obs.peak_after_stop),
+            run_min: lane(|s| s.run.obs.run_min),
+            run_max: lane(|s| s.run.obs.run_max),
         };
-        let held = (lane(&|s| s.run.f_act), lane(&|s| s.run.f_m));
-        let n0 = lane(&|s| s.run.n as f64);
-        let dt = lane(&|s| s.run.dt);
+        let held = (lane(|s| s.run.f_act), lane(|s| s.run.f_m));
+        let n0 = lane(|s| s.run.n as f64);
+        let dt = lane(|s| s.run.dt);
         lane_segment::<N, PNEUMATIC, FREE>(&self.forces, &mut st, &mut obs, held, n0, steps, dt);
         for (i, slot) in self.slots.iter_mut().enumerate() {
             let Some(s) = slot else { continue };
@@ -340,10 +348,9 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             };
             *o = Observer {
                 peak: obs.peak.0[i],
-                t_peak: obs.t_peak.0[i],
+                n_peak: obs.n_peak.0[i],
                 first_peak: obs.first_peak.0[i],
-                t_first_peak: obs.t_first_peak.0[i],
-                contact_made: obs.contact_made.get(i),
+                n_first_peak: obs.n_first_peak.0[i],
                 in_contact: obs.in_contact.get(i),
                 lost: obs.lost.get(i),
                 lost_time: obs.lost_time.0[i],
@@ -376,7 +383,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
     /// The lanes' force-law parameters (empty lanes: zeros). Every run of a group has the
     /// same damping kind.
     fn gather_forces(&self) -> Forces<Lanes<N>> {
-        let lane = |f: &dyn Fn(&Forces<f64>) -> f64| {
+        let lane = |f: fn(&Forces<f64>) -> f64| {
             Lanes::<N>(std::array::from_fn(|i| {
                 self.slots[i].as_ref().map_or(0.0, |s| f(&s.run.forces))
             }))
@@ -393,24 +400,30 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         };
         let damping = match kind {
             DampingLaw::None => DampingLaw::None,
-            DampingLaw::Linear(_) => DampingLaw::Linear(lane(&coefficient)),
-            DampingLaw::HuntCrossley(_) => DampingLaw::HuntCrossley(lane(&coefficient)),
+            DampingLaw::Linear(_) => DampingLaw::Linear(lane(coefficient)),
+            DampingLaw::HuntCrossley(_) => DampingLaw::HuntCrossley(lane(coefficient)),
         };
         Forces {
             contact: ContactLaw {
-                series_stiffness_n_per_m: lane(&|f| f.contact.series_stiffness_n_per_m),
+                series_stiffness_n_per_m: lane(|f| f.contact.series_stiffness_n_per_m),
                 damping,
             },
-            inv_m_body: lane(&|f| f.inv_m_body),
-            inv_m_arm: lane(&|f| f.inv_m_arm),
-            inv_m_piston: lane(&|f| f.inv_m_piston),
-            k_air: lane(&|f| f.k_air),
-            f_k: lane(&|f| f.f_k),
-            f_s: lane(&|f| f.f_s),
-            k_v: lane(&|f| f.k_v),
-            band: lane(&|f| f.band),
+            inv_m_body: lane(|f| f.inv_m_body),
+            inv_m_arm: lane(|f| f.inv_m_arm),
+            inv_m_piston: lane(|f| f.inv_m_piston),
+            k_air: lane(|f| f.k_air),
+            f_k: lane(|f| f.f_k),
+            f_s: lane(|f| f.f_s),
+            k_v: lane(|f| f.k_v),
+            band: lane(|f| f.band),
         }
     }
+}
+
+/// One number per lane (empty lanes: zero).
+#[inline(always)]
+fn gather<'a, const N: usize>(slots: &[Option<Slot<'a>>; N], f: fn(&Slot<'a>) -> f64) -> Lanes<N> {
+    Lanes(std::array::from_fn(|i| slots[i].as_ref().map_or(0.0, f)))
 }
 
 /// The run's events at its current step: the slot with the segment it asks for, or its

@@ -39,7 +39,7 @@ pub mod settle;
 pub mod sim;
 pub mod simulator;
 
-pub use batch::simulate_batch;
+pub use batch::{simulate_batch, simulate_lanes};
 pub use error::ImpactError;
 pub use hpea_contact::{ContactDamping, ContactModel};
 pub use model::{Actuator, ContactPointModel};

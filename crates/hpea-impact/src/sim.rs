@@ -399,10 +399,12 @@ pub(crate) struct State<T> {
 #[derive(Clone, Copy)]
 pub(crate) struct Observer<T: Real> {
     pub(crate) peak: T,
-    pub(crate) t_peak: T,
+    /// The step whose end saw the peak, as a number (its time is `(n + 1) dt`, computed
+    /// once at the end: `n dt + dt`); -1 before any (time 0).
+    pub(crate) n_peak: T,
     pub(crate) first_peak: T,
-    pub(crate) t_first_peak: T,
-    pub(crate) contact_made: T::Mask,
+    /// The same for the first contact's peak.
+    pub(crate) n_first_peak: T,
     pub(crate) in_contact: T::Mask,
     /// Whether contact has been lost (then `lost_time` holds when).
     pub(crate) lost: T::Mask,
@@ -419,10 +421,9 @@ impl Default for Observer<f64> {
     fn default() -> Self {
         Observer {
             peak: 0.0,
-            t_peak: 0.0,
+            n_peak: -1.0,
             first_peak: 0.0,
-            t_first_peak: 0.0,
-            contact_made: false,
+            n_first_peak: -1.0,
             in_contact: false,
             lost: false,
             lost_time: 0.0,
@@ -437,29 +438,36 @@ impl Default for Observer<f64> {
 
 impl<T: Real> Observer<T> {
     /// Records the step from `t = n dt` to `t + dt` that moved the arm from `x_prev` to `x`.
+    /// The rare events (a new contact, a stop in effect, a loss of contact) are skipped
+    /// when no lane has them.
     #[inline(always)]
     fn observe(&mut self, n: T, dt: T, x_prev: T, x: T, f_i: T) {
-        let t = n * dt;
-        let t_next = t + dt;
         self.run_min = self.run_min.min(f_i);
         self.run_max = self.run_max.max(f_i);
         let touching = x.gt(T::splat(0.0));
         // Contact onset: a new contact.
         let onset = touching & !self.in_contact;
-        self.contacts = T::select(onset, self.contacts + T::splat(1.0), self.contacts);
-        self.contact_made = self.contact_made | touching;
+        if T::any(onset) {
+            self.contacts = T::select(onset, self.contacts + T::splat(1.0), self.contacts);
+        }
         let up = touching & f_i.gt(self.peak);
         self.peak = T::select(up, f_i, self.peak);
-        self.t_peak = T::select(up, t_next, self.t_peak);
+        self.n_peak = T::select(up, n, self.n_peak);
         let up_first = touching & !self.lost & f_i.gt(self.first_peak);
         self.first_peak = T::select(up_first, f_i, self.first_peak);
-        self.t_first_peak = T::select(up_first, t_next, self.t_first_peak);
-        let up_after = touching & self.after_stop & f_i.gt(self.peak_after_stop);
-        self.peak_after_stop = T::select(up_after, f_i, self.peak_after_stop);
+        self.n_first_peak = T::select(up_first, n, self.n_first_peak);
+        if T::any(self.after_stop) {
+            let up_after = touching & self.after_stop & f_i.gt(self.peak_after_stop);
+            self.peak_after_stop = T::select(up_after, f_i, self.peak_after_stop);
+        }
         // First loss of contact, interpolated linearly between the steps.
+        // (Rare: the division only when some lane needs it.)
         let first_loss = !touching & self.in_contact & !self.lost;
-        self.lost_time = T::select(first_loss, t + dt * x_prev / (x_prev - x), self.lost_time);
-        self.lost = self.lost | first_loss;
+        if T::any(first_loss) {
+            let t = n * dt;
+            self.lost_time = T::select(first_loss, t + dt * x_prev / (x_prev - x), self.lost_time);
+            self.lost = self.lost | first_loss;
+        }
         self.in_contact = touching;
     }
 }
@@ -1105,10 +1113,9 @@ impl<'a> Run<'a> {
         });
         let Observer {
             peak,
-            t_peak,
+            n_peak,
             first_peak,
-            t_first_peak,
-            contact_made,
+            n_first_peak,
             lost,
             lost_time,
             contacts,
@@ -1132,12 +1139,14 @@ impl<'a> Run<'a> {
             dt_s: dt,
             controller_period_s: sim.controller_period_s,
             peak_force_n: peak,
-            time_of_peak_s: t_peak,
+            // The time at the end of the step: t = n dt, then t + dt, as it was recorded.
+            time_of_peak_s: n_peak * dt + dt,
             first_contact_peak_force_n: first_peak,
-            time_of_first_contact_peak_s: t_first_peak,
+            time_of_first_contact_peak_s: n_first_peak * dt + dt,
             max_body_deflection_m: peak / k_h,
             max_cover_deflection_m: peak / k_c,
-            contact_made,
+            // A contact was made exactly when one was counted.
+            contact_made: contacts > 0.0,
             contact_lost: lost_time.is_some(),
             contact_lost_time_s: lost_time,
             contact_count: contacts as u32,
