@@ -38,6 +38,21 @@ pub trait Real:
     fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
     /// Whether `mask` holds in any lane (to skip work no lane needs).
     fn any(mask: Self::Mask) -> bool;
+    /// Whether to do work guarded by a mask that often holds: for `f64` the mask itself (a
+    /// branch), for lanes always (a select costs less than the test). Masked work must be
+    /// selects, so that the result is the same either way.
+    #[inline(always)]
+    fn likely(mask: Self::Mask) -> bool {
+        let _ = mask;
+        true
+    }
+    /// [`Real::select`] of two computations: for `f64` a branch that computes only the arm
+    /// taken (a predictable branch keeps the compare off the step's dependency chain), for
+    /// lanes both arms and a select. The same value either way.
+    #[inline(always)]
+    fn pick(mask: Self::Mask, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
+        Self::select(mask, t(), f())
+    }
 }
 
 impl Real for f64 {
@@ -86,6 +101,18 @@ impl Real for f64 {
     fn any(mask: bool) -> bool {
         mask
     }
+    #[inline(always)]
+    fn likely(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn pick(mask: bool, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
+        if mask {
+            t()
+        } else {
+            f()
+        }
+    }
 }
 
 /// The contact law of [`crate::ContactModel::force_n`] over any [`Real`]: `k = K_hc` and the
@@ -115,12 +142,20 @@ impl<T: Real> ContactLaw<T> {
     #[inline(always)]
     pub fn force_n(&self, x_m: T, v_m_per_s: T) -> T {
         let k = self.series_stiffness_n_per_m;
-        let f = match self.damping {
-            DampingLaw::None => k * x_m,
-            DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
-            DampingLaw::HuntCrossley(alpha) => k * x_m * (T::splat(1.0) + alpha * v_m_per_s),
-        };
         let zero = T::splat(0.0);
-        T::select(x_m.le(zero), zero, f.max(zero))
+        T::pick(
+            x_m.le(zero),
+            || zero,
+            || {
+                let f = match self.damping {
+                    DampingLaw::None => k * x_m,
+                    DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
+                    DampingLaw::HuntCrossley(alpha) => {
+                        k * x_m * (T::splat(1.0) + alpha * v_m_per_s)
+                    }
+                };
+                f.max(zero)
+            },
+        )
     }
 }

@@ -237,14 +237,16 @@ impl<T: Real> Forces<T> {
     /// force stays below `f_s`: friction then cancels it exactly.
     #[inline(always)]
     fn friction(&self, v: T, f_drive: T) -> T {
-        T::select(
+        T::pick(
             v.abs().gt(self.band),
-            self.f_k.copysign(v) + self.k_v * v,
-            T::select(
-                f_drive.abs().lt(self.f_s),
-                f_drive,
-                self.f_s.copysign(f_drive),
-            ),
+            || self.f_k.copysign(v) + self.k_v * v,
+            || {
+                T::pick(
+                    f_drive.abs().lt(self.f_s),
+                    || f_drive,
+                    || self.f_s.copysign(f_drive),
+                )
+            },
         )
     }
 
@@ -445,20 +447,26 @@ impl<T: Real> Observer<T> {
         self.run_min = self.run_min.min(f_i);
         self.run_max = self.run_max.max(f_i);
         let touching = x.gt(T::splat(0.0));
-        // Contact onset: a new contact.
-        let onset = touching & !self.in_contact;
-        if T::any(onset) {
-            self.contacts = T::select(onset, self.contacts + T::splat(1.0), self.contacts);
-        }
-        let up = touching & f_i.gt(self.peak);
-        self.peak = T::select(up, f_i, self.peak);
-        self.n_peak = T::select(up, n, self.n_peak);
-        let up_first = touching & !self.lost & f_i.gt(self.first_peak);
-        self.first_peak = T::select(up_first, f_i, self.first_peak);
-        self.n_first_peak = T::select(up_first, n, self.n_first_peak);
-        if T::any(self.after_stop) {
-            let up_after = touching & self.after_stop & f_i.gt(self.peak_after_stop);
-            self.peak_after_stop = T::select(up_after, f_i, self.peak_after_stop);
+        if T::likely(touching) {
+            // Contact onset: a new contact.
+            let onset = touching & !self.in_contact;
+            if T::any(onset) {
+                self.contacts = T::select(onset, self.contacts + T::splat(1.0), self.contacts);
+            }
+            let up = touching & f_i.gt(self.peak);
+            if T::likely(up) {
+                self.peak = T::select(up, f_i, self.peak);
+                self.n_peak = T::select(up, n, self.n_peak);
+            }
+            let up_first = touching & !self.lost & f_i.gt(self.first_peak);
+            if T::likely(up_first) {
+                self.first_peak = T::select(up_first, f_i, self.first_peak);
+                self.n_first_peak = T::select(up_first, n, self.n_first_peak);
+            }
+            if T::any(self.after_stop) {
+                let up_after = touching & self.after_stop & f_i.gt(self.peak_after_stop);
+                self.peak_after_stop = T::select(up_after, f_i, self.peak_after_stop);
+            }
         }
         // First loss of contact, interpolated linearly between the steps.
         // (Rare: the division only when some lane needs it.)
