@@ -19,6 +19,7 @@
 
 #![warn(missing_docs)]
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use hpea_impact::{Actuator, ImpactParams, Trace};
@@ -28,7 +29,7 @@ use hpea_scenario::run::{
 };
 use hpea_scenario::Scenario;
 use hpea_sweep::{Lumped, PointResult, Shard, Sink, SpeedSearch, SweepError, SweepRun};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -652,6 +653,136 @@ fn report<'py>(
     to_py(py, &written.report)
 }
 
+/// A robot arm from a URDF (`hpea_robot::Robot`): `hpea.Robot.from_urdf(path)`.
+#[pyclass(name = "Robot", module = "hpea", frozen)]
+struct PyRobot {
+    robot: hpea_robot::Robot,
+}
+
+fn robot_error(e: hpea_robot::RobotError) -> PyErr {
+    value_error(e)
+}
+
+fn vector3(field: &str, v: &[f64]) -> PyResult<hpea_robot::Vector3<f64>> {
+    match v {
+        [x, y, z] => Ok(hpea_robot::Vector3::new(*x, *y, *z)),
+        _ => Err(value_error(hpea_fmt::InvalidParameter::new(
+            field,
+            format!("{} numbers", v.len()),
+            "three numbers (x, y, z)",
+        ))),
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Loads a URDF as `hpea robot info` does; `locked` holds joints fixed
+    /// (`{"finger_joint": 0.0}`, the command line's `--lock`).
+    #[staticmethod]
+    #[pyo3(signature = (path, locked=None))]
+    fn from_urdf(path: PathBuf, locked: Option<BTreeMap<String, f64>>) -> PyResult<Self> {
+        let locked: Vec<(String, f64)> = locked.unwrap_or_default().into_iter().collect();
+        hpea_robot::Robot::load(&path, &locked)
+            .map(|robot| PyRobot { robot })
+            .map_err(robot_error)
+    }
+
+    /// The robot's name (`<robot name>`).
+    #[getter]
+    fn name(&self) -> String {
+        self.robot.name.clone()
+    }
+
+    /// The number of free joints (movable, not locked, not mimic).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    /// The free joints' names, in the order `q` takes them (the file's order).
+    #[getter]
+    fn free_joints(&self) -> Vec<String> {
+        self.robot.free_joints().map(|j| j.name.clone()).collect()
+    }
+
+    /// The sum of the link masses, kg.
+    #[getter]
+    fn total_mass_kg(&self) -> f64 {
+        self.robot.total_mass_kg()
+    }
+
+    /// The joint-space mass matrix `M(q)` over the free joints (n x n numpy array).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.robot.mass_matrix(&q).map_err(robot_error)?;
+        let rows: Vec<Vec<f64>> = (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+            .collect();
+        Ok(PyArray2::from_vec2(py, &rows)?.into_any())
+    }
+
+    /// The reflected mass `m_u = 1 / (u^T J M^-1 J^T u)` (Khatib 1995) at `point` (m, in
+    /// `link`'s frame) along `direction` (base frame), with an optional point payload of
+    /// `payload_kg` at `payload_com` (m) in `payload_link`'s frame, as
+    /// `hpea robot reflected-mass`: a dict with `reflected_mass_kg`, `point_base_m`
+    /// (numpy, 3) and `mass_matrix` (numpy, n x n).
+    #[pyo3(signature = (q, link, point, direction, payload_kg=None, payload_link=None, payload_com=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn reflected_mass<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        link: &str,
+        point: Vec<f64>,
+        direction: Vec<f64>,
+        payload_kg: Option<f64>,
+        payload_link: Option<String>,
+        payload_com: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let point = vector3("point", &point)?;
+        let direction = vector3("direction", &direction)?;
+        let robot = match (payload_kg, payload_link, payload_com) {
+            (None, None, None) => None,
+            (Some(kg), Some(link), Some(com)) => {
+                hpea_fmt::non_negative("payload_kg", kg).map_err(value_error)?;
+                let com = vector3("payload_com", &com)?;
+                Some(
+                    self.robot
+                        .with_payload(&hpea_robot::Payload {
+                            link,
+                            mass: hpea_robot::MassProperties {
+                                mass_kg: kg,
+                                com_m: com,
+                                inertia_kg_m2: hpea_robot::Matrix3::zeros(),
+                            },
+                        })
+                        .map_err(robot_error)?,
+                )
+            }
+            _ => {
+                return Err(value_error(hpea_fmt::InvalidParameter::new(
+                    "payload_kg, payload_link, payload_com",
+                    "some of them",
+                    "all three or none",
+                )))
+            }
+        };
+        let robot = robot.as_ref().unwrap_or(&self.robot);
+        let r = robot
+            .reflected_mass(&q, link, &point, &direction)
+            .map_err(robot_error)?;
+        let n = r.mass_matrix.nrows();
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| (0..n).map(|j| r.mass_matrix[(i, j)]).collect())
+            .collect();
+        let p = r.point_base_m;
+        let out = PyDict::new(py);
+        out.set_item("reflected_mass_kg", r.reflected_mass_kg)?;
+        out.set_item("point_base_m", PyArray1::from_vec(py, vec![p.x, p.y, p.z]))?;
+        out.set_item("mass_matrix", PyArray2::from_vec2(py, &rows)?)?;
+        Ok(out)
+    }
+}
+
 /// The extension module `hpea._hpea`.
 #[pymodule]
 fn _hpea(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -666,5 +797,6 @@ fn _hpea(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(max_speed, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(report, m)?)?;
+    m.add_class::<PyRobot>()?;
     Ok(())
 }

@@ -10,7 +10,9 @@ defaults (the paper's scenario, Rouzbeh et al. 2019, Fig. 7) and the same result
   (``pandas.DataFrame(hpea.sweep(...))`` works), built in memory;
 - :func:`max_speed`, :func:`validate` and :func:`report` are ``hpea max-speed``,
   ``hpea validate`` and ``hpea report``;
-- :mod:`hpea.distributed` runs a sweep's shards on a ``dask.distributed`` cluster.
+- :mod:`hpea.distributed` runs a sweep's shards on a ``dask.distributed`` cluster;
+- :class:`Robot` is a robot arm from a URDF (``hpea robot``): ``Robot.from_urdf(path)``,
+  its mass matrix and ``reflected_mass(q, link, point, direction)``.
 
 Bad input raises :class:`ValueError` with the command line's message (field, value, allowed
 range); a simulation that went non-finite raises :class:`SimulationError`. Long calls release
@@ -19,6 +21,7 @@ the GIL and run in parallel; Ctrl-C interrupts a sweep between chunks of points.
 
 from ._hpea import (
     CHUNK,
+    Robot,
     SimulationError,
     __version__,
     impact,
@@ -30,6 +33,7 @@ from ._hpea import (
 
 __all__ = [
     "CHUNK",
+    "Robot",
     "SimulationError",
     "__version__",
     "distributed",

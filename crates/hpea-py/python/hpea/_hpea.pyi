@@ -96,6 +96,40 @@ def report(
     """Writes the sign-off report (``index.html``, ``report.json``, CSV tables, figures)
     into ``out_dir``, as ``hpea report``; returns ``report.json`` as a dict."""
 
+class Robot:
+    """A robot arm from a URDF (``hpea robot info``): free, locked and mimic joints, link
+    masses, the joint-space mass matrix and the reflected mass (Khatib 1995)."""
+
+    @staticmethod
+    def from_urdf(path: Union[str, "os.PathLike[str]"], locked: Optional[Dict[str, float]] = ...) -> "Robot":
+        """Loads a URDF; ``locked`` holds joints fixed (``--lock``). Bad files raise
+        ``ValueError`` naming the link or joint."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int:
+        """The number of free joints (movable, not locked, not mimic)."""
+    @property
+    def free_joints(self) -> List[str]:
+        """The free joints' names, in the order ``q`` takes them."""
+    @property
+    def total_mass_kg(self) -> float: ...
+    def mass_matrix(self, q: Sequence[float]) -> npt.NDArray[np.float64]:
+        """``M(q)`` over the free joints, n x n."""
+    def reflected_mass(
+        self,
+        q: Sequence[float],
+        link: str,
+        point: Sequence[float],
+        direction: Sequence[float],
+        payload_kg: Optional[float] = ...,
+        payload_link: Optional[str] = ...,
+        payload_com: Optional[Sequence[float]] = ...,
+    ) -> Dict[str, Any]:
+        """``{"reflected_mass_kg", "point_base_m" (3), "mass_matrix" (n x n)}``, as
+        ``hpea robot reflected-mass --format json``: ``point`` in ``link``'s frame (m),
+        ``direction`` in the base frame."""
+
 def _sweep_points(**kwargs: Any) -> int: ...
 def _sweep_shard(shard: Union[str, Tuple[int, int]], **kwargs: Any) -> Tuple[bytes, bytes]: ...
 def _merge_shards(parts: List[Tuple[bytes, bytes]]) -> Dict[str, npt.NDArray[Any]]: ...
