@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use hpea_robot::{JointRole, MassProperties, Matrix3, MeshLocator, Payload, Robot, Vector3};
+use hpea_robot::{JointRole, MeshLocator, Payload, Robot, Vector3};
 use serde_json::{json, Value};
 
 use crate::{Failure, TableJson};
@@ -319,14 +319,7 @@ fn reflected_mass(args: &ReflectedArgs) -> Result<(), Failure> {
         let com = vector("--payload-com", com)?;
         hpea_fmt::non_negative("--payload-kg", kg).map_err(Failure::input)?;
         robot = robot
-            .with_payload(&Payload {
-                link: link.clone(),
-                mass: MassProperties {
-                    mass_kg: kg,
-                    com_m: com,
-                    inertia_kg_m2: Matrix3::zeros(),
-                },
-            })
+            .with_payload(&Payload::point(link.as_str(), kg, com))
             .map_err(Failure::input)?;
         payload_json = json!({"mass_kg": kg, "link": link, "com_m": [com.x, com.y, com.z]});
     }

@@ -663,6 +663,15 @@ fn robot_error(e: hpea_robot::RobotError) -> PyErr {
     value_error(e)
 }
 
+/// A matrix as a 2-D numpy array, row by row.
+fn matrix<'py>(
+    py: Python<'py>,
+    m: &hpea_robot::DMatrix<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = m.row_iter().map(|r| r.iter().copied().collect()).collect();
+    Ok(PyArray2::from_vec2(py, &rows)?)
+}
+
 fn vector3(field: &str, v: &[f64]) -> PyResult<hpea_robot::Vector3<f64>> {
     match v {
         [x, y, z] => Ok(hpea_robot::Vector3::new(*x, *y, *z)),
@@ -714,10 +723,7 @@ impl PyRobot {
     /// The joint-space mass matrix `M(q)` over the free joints (n x n numpy array).
     fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
         let m = self.robot.mass_matrix(&q).map_err(robot_error)?;
-        let rows: Vec<Vec<f64>> = (0..m.nrows())
-            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
-            .collect();
-        Ok(PyArray2::from_vec2(py, &rows)?.into_any())
+        Ok(matrix(py, &m)?.into_any())
     }
 
     /// The reflected mass `m_u = 1 / (u^T J M^-1 J^T u)` (Khatib 1995) at `point` (m, in
@@ -747,14 +753,7 @@ impl PyRobot {
                 let com = vector3("payload_com", &com)?;
                 Some(
                     self.robot
-                        .with_payload(&hpea_robot::Payload {
-                            link,
-                            mass: hpea_robot::MassProperties {
-                                mass_kg: kg,
-                                com_m: com,
-                                inertia_kg_m2: hpea_robot::Matrix3::zeros(),
-                            },
-                        })
+                        .with_payload(&hpea_robot::Payload::point(link, kg, com))
                         .map_err(robot_error)?,
                 )
             }
@@ -770,15 +769,11 @@ impl PyRobot {
         let r = robot
             .reflected_mass(&q, link, &point, &direction)
             .map_err(robot_error)?;
-        let n = r.mass_matrix.nrows();
-        let rows: Vec<Vec<f64>> = (0..n)
-            .map(|i| (0..n).map(|j| r.mass_matrix[(i, j)]).collect())
-            .collect();
         let p = r.point_base_m;
         let out = PyDict::new(py);
         out.set_item("reflected_mass_kg", r.reflected_mass_kg)?;
         out.set_item("point_base_m", PyArray1::from_vec(py, vec![p.x, p.y, p.z]))?;
-        out.set_item("mass_matrix", PyArray2::from_vec2(py, &rows)?)?;
+        out.set_item("mass_matrix", matrix(py, &r.mass_matrix)?)?;
         Ok(out)
     }
 }

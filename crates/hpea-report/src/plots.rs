@@ -193,13 +193,13 @@ pub fn sweep_plots(
         hpea_plot::render_heatmaps_svg(&maps, "Peak impact force over speed and contact distance")
             .map_err(|e| plot_err(&p, e))?;
     write_svg(&p, &svg)?;
-    written.push(figure(
-        "fig-heatmap".to_string(),
-        "peak_force.svg".to_string(),
-        "Peak force over speed and contact distance".to_string(),
-        "Largest simulated peak force [N] over the payloads and body regions of the sweep, per actuator, against approach speed [m/s] and contact distance [m]; the black line is the smallest ISO/TS 15066 force limit that applies (drawn on cell edges).".to_string(),
+    written.push(SweepFigure {
+        id: "fig-heatmap".to_string(),
+        file: "peak_force.svg".to_string(),
+        title: "Peak force over speed and contact distance".to_string(),
+        caption: "Largest simulated peak force [N] over the payloads and body regions of the sweep, per actuator, against approach speed [m/s] and contact distance [m]; the black line is the smallest ISO/TS 15066 force limit that applies (drawn on cell edges).".to_string(),
         svg,
-    ));
+    });
     if dists.len() > 1 {
         let p = out.join("max_passing_speed.svg");
         let panel = hpea_plot::Panel {
@@ -213,13 +213,13 @@ pub fn sweep_plots(
         )
         .map_err(|e| plot_err(&p, e))?;
         write_svg(&p, &svg)?;
-        written.push(figure(
-            "fig-grid-speed".to_string(),
-            "max_passing_speed.svg".to_string(),
-            "Passing speeds on the sweep grid".to_string(),
-            "For each contact distance [m], the fastest grid speed [m/s] up to which every point of the sweep passes, per actuator (0: none passes).".to_string(),
+        written.push(SweepFigure {
+            id: "fig-grid-speed".to_string(),
+            file: "max_passing_speed.svg".to_string(),
+            title: "Passing speeds on the sweep grid".to_string(),
+            caption: "For each contact distance [m], the fastest grid speed [m/s] up to which every point of the sweep passes, per actuator (0: none passes).".to_string(),
             svg,
-        ));
+        });
         // The largest permissible speed along the arm (scan, then bisection), beside the
         // ISO/TS 15066 Annex A speed (the region's spring alone), for the
         // first contact point's region and the first payload.
@@ -307,11 +307,11 @@ pub fn sweep_plots(
             )
             .map_err(|e| plot_err(&p, e))?;
             write_svg(&p, &svg)?;
-            written.push(figure(
-                "fig-speed".to_string(),
-                "max_speed_along_arm.svg".to_string(),
-                "Largest permissible speed along the arm".to_string(),
-                format!(
+            written.push(SweepFigure {
+                id: "fig-speed".to_string(),
+                file: "max_speed_along_arm.svg".to_string(),
+                title: "Largest permissible speed along the arm".to_string(),
+                caption: format!(
                     "Largest permissible speed [m/s] simulated ({}; solid) and the ISO/TS 15066 Annex A speed F/sqrt(mu k) with the region's Table A.3 spring and the same reflected mass (dashed) against contact distance [m], per actuator, for {} ({}) and {} kg payload; distances where no speed is resolved are left out. The two-body speed with the cover spring in series is in the summary table, not drawn.",
                     hpea_sweep::SpeedSearch::MAX_SPEED.describe(),
                     first.body_region,
@@ -319,21 +319,10 @@ pub fn sweep_plots(
                     spec.payloads_kg[0]
                 ),
                 svg,
-            ));
+            });
         }
     }
     Ok(written)
-}
-
-/// A [`SweepFigure`] from its parts, in the order the report lists them.
-fn figure(id: String, file: String, title: String, caption: String, svg: String) -> SweepFigure {
-    SweepFigure {
-        id,
-        file,
-        title,
-        caption,
-        svg,
-    }
 }
 
 /// Angle and error of tracking runs (Figs. 9-13 style), written to `path`; the SVG

@@ -290,6 +290,22 @@ pub struct Payload {
     pub mass: MassProperties,
 }
 
+impl Payload {
+    /// A point mass of `mass_kg` at `com_m` in `link`'s frame (no rotational inertia of its
+    /// own): the payload `hpea robot reflected-mass --payload-*` and Python's
+    /// `Robot.reflected_mass(payload_*=...)` describe.
+    pub fn point(link: impl Into<String>, mass_kg: f64, com_m: Vector3<f64>) -> Payload {
+        Payload {
+            link: link.into(),
+            mass: MassProperties {
+                mass_kg,
+                com_m,
+                inertia_kg_m2: Matrix3::zeros(),
+            },
+        }
+    }
+}
+
 /// A robot loaded from a URDF, with its locked joints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
