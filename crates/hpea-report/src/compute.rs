@@ -11,10 +11,10 @@ use hpea_impact::Actuator;
 use hpea_impact::{
     simulate, AirStiffnessModel, ImpactParams, ImpactResult, InitialState, Lumped, RunOptions,
 };
-use hpea_iso15066::{worst, BodyRegion, ContactType, Outcome};
+use hpea_iso15066::{worst, ContactType, Outcome};
 use hpea_scenario::robustness::{self, sample_verdict, RankedSample};
 use hpea_scenario::Scenario;
-use hpea_sweep::{ContactPoint, ContactSurface, SweepSpec};
+use hpea_sweep::{ContactSurface, SweepSpec};
 use sha2::{Digest, Sha256};
 
 use crate::model::*;
@@ -115,15 +115,6 @@ pub fn utc_now() -> String {
         .to_string()
 }
 
-/// The body regions the report covers: the sweep's, or the scenario's check region.
-fn regions(scenario: &Scenario) -> Vec<BodyRegion> {
-    scenario
-        .sweep
-        .body_regions
-        .clone()
-        .unwrap_or_else(|| vec![scenario.check.body_region])
-}
-
 fn constrained(scenario: &Scenario) -> bool {
     scenario
         .sweep
@@ -136,17 +127,6 @@ fn surface(scenario: &Scenario) -> Result<ContactSurface, ReportError> {
     scenario
         .contact_surface()
         .map_err(|e| ReportError::Input(e.to_string()))
-}
-
-fn point(scenario: &Scenario, region: BodyRegion, d: f64) -> Result<ContactPoint, ReportError> {
-    Ok(ContactPoint {
-        label: format!("d={d}"),
-        contact_distance_m: d,
-        body_region: region,
-        constrained: constrained(scenario),
-        surface: surface(scenario)?,
-        cover_stiffness_n_per_m: None,
-    })
 }
 
 /// The impacts at the scenario's speed and distance: the verdict from the settled
@@ -367,19 +347,23 @@ pub fn summary(
     let p = scenario
         .validated_params()
         .map_err(|e| ReportError::Input(e.to_string()))?;
+    // Every contact point at the scenario's speed and payload: the body regions at its
+    // contact distance, or the [scene]'s contacts.
+    let all = report_spec(
+        scenario,
+        vec![p.simulation.speed_m_per_s],
+        vec![p.simulation.contact_distance_m],
+    )?;
     let mut rows = Vec::new();
     for &a in &scenario.meta.actuators {
-        for region in regions(scenario) {
+        for cp in &all.contact_points {
+            let region = cp.body_region;
             progress(&format!("largest permissible speed: {a} on {region}"));
-            let cp = point(scenario, region, p.simulation.contact_distance_m)?;
             let spec = SweepSpec {
-                base: p.clone(),
                 actuators: vec![a],
                 contact_points: vec![cp.clone()],
                 payloads_kg: vec![p.payload.mass_kg],
-                speeds_m_per_s: vec![p.simulation.speed_m_per_s],
-                pressure_measure: scenario.contact_surface.pressure_measure,
-                limits: scenario.check.limits.clone(),
+                ..all.clone()
             };
             let row = hpea_sweep::evaluate(&spec, &spec.point(0), &Lumped::default());
             let m = hpea_sweep::max_speed(
@@ -394,9 +378,10 @@ pub fn summary(
             rows.push(SummaryRow {
                 actuator: a,
                 body_region: region,
+                contact: uses_scene(scenario).then(|| cp.label.clone()),
                 contact_type: cp.contact_type(),
                 speed_m_per_s: p.simulation.speed_m_per_s,
-                contact_distance_m: p.simulation.contact_distance_m,
+                contact_distance_m: cp.contact_distance_m,
                 peak_force_n: row.peak_force_n,
                 force_limit_n: row.limit_n,
                 force_margin_n: row.margin_n,
@@ -416,55 +401,47 @@ pub fn summary(
     Ok(rows)
 }
 
-/// The sweep of the report: the scenario's axes, or a default grid around its speed and
-/// contact distance (speeds 0.1-1.0 m/s, distances 0.3-0.9 m).
-pub fn sweep_spec(scenario: &Scenario) -> Result<SweepSpec, ReportError> {
-    let p = &scenario.params;
-    let sw = &scenario.sweep;
-    let speeds = sw
+/// Whether the report's contact points are the `[scene]`'s first contacts (a scene and no
+/// `[sweep] contact_distances_m`: the rule of `hpea sweep`,
+/// [`hpea_scenario::run::sweep_uses_scene`]).
+pub fn uses_scene(scenario: &Scenario) -> bool {
+    hpea_scenario::run::sweep_uses_scene(scenario, false)
+}
+
+/// The report's contact points over `speeds` by the rule of `hpea sweep`
+/// ([`hpea_scenario::run::scenario_sweep_spec`], one implementation): the `[scene]`'s first
+/// contacts, each with its lever arm, region, constraint and cover and the scene arm's
+/// driven inertia ([`uses_scene`]); else every body region (`[sweep] body_regions`, else
+/// the check's) at each of `[sweep] contact_distances_m`, else of `distances`. Actuators and
+/// payloads are `[sweep]`'s, else the scenario's.
+fn report_spec(
+    scenario: &Scenario,
+    speeds: Vec<f64>,
+    distances: Vec<f64>,
+) -> Result<SweepSpec, ReportError> {
+    let scene = uses_scene(scenario);
+    let axes = hpea_scenario::run::SweepAxes {
+        speeds_m_per_s: Some(speeds),
+        contact_distances_m: (!scene)
+            .then(|| scenario.sweep.contact_distances_m.clone().unwrap_or(distances)),
+        ..Default::default()
+    };
+    hpea_scenario::run::scenario_sweep_spec(scenario, &axes)
+        .map_err(|e| ReportError::Input(e.to_string()))
+}
+
+/// The sweep of the report, checked ([`report_spec`]): the scenario's axes, or a default
+/// grid around them (speeds 0.1-1.0 m/s; contact distances 0.3-0.9 m unless the contact
+/// points are the `[scene]`'s). A body region or contact distance listed twice, or any
+/// value out of range, is bad input (called before the report writes anything).
+pub fn validated_sweep_spec(scenario: &Scenario) -> Result<SweepSpec, ReportError> {
+    let speeds = scenario
+        .sweep
         .speeds_m_per_s
         .clone()
         .unwrap_or_else(|| (1..=10).map(|i| f64::from(i) / 10.0).collect());
-    let distances = sw
-        .contact_distances_m
-        .clone()
-        .unwrap_or_else(|| (3..=9).map(|i| f64::from(i) / 10.0).collect());
-    let mut contact_points = Vec::new();
-    for region in regions(scenario) {
-        for &d in &distances {
-            contact_points.push(point(scenario, region, d)?);
-        }
-    }
-    Ok(SweepSpec {
-        base: p.clone(),
-        actuators: sw
-            .actuators
-            .clone()
-            .unwrap_or_else(|| scenario.meta.actuators.clone()),
-        contact_points,
-        payloads_kg: sw
-            .payloads_kg
-            .clone()
-            .unwrap_or_else(|| vec![p.payload.mass_kg]),
-        speeds_m_per_s: speeds,
-        pressure_measure: scenario.contact_surface.pressure_measure,
-        limits: scenario.check.limits.clone(),
-    })
-}
-
-/// The report's sweep, checked: a body region or contact distance listed twice, or any
-/// value out of range, is bad input (called before the report writes anything).
-pub fn validated_sweep_spec(scenario: &Scenario) -> Result<SweepSpec, ReportError> {
-    let input = |e: hpea_sweep::SweepError| ReportError::Input(e.to_string());
-    let sw = &scenario.sweep;
-    hpea_sweep::check_contact_axes(
-        sw.body_regions.as_deref().unwrap_or_default(),
-        sw.contact_distances_m.as_deref().unwrap_or_default(),
-    )
-    .map_err(input)?;
-    let spec = sweep_spec(scenario)?;
-    spec.validate().map_err(input)?;
-    Ok(spec)
+    let distances = (3..=9).map(|i| f64::from(i) / 10.0).collect();
+    report_spec(scenario, speeds, distances)
 }
 
 /// Runs the sweep into `dir` and summarises it.
@@ -585,11 +562,18 @@ pub fn assumptions(scenario: &Scenario) -> Vec<String> {
                 AirStiffnessModel::Given => "a value given in the scenario",
             }
         ),
-        format!(
-            "Body regions are {} ({} limits of the limit set); the region's effective spring constant (Table A.3) replaces the paper's K_h in each check.",
-            if constrained(scenario) { "constrained (clamped against a wall or table)" } else { "free (two-body model with the Table A.3 effective mass)" },
-            if constrained(scenario) { "quasi-static".to_string() } else { format!("transient ({})", scenario.check.limits.provenance().transient_rule) }
-        ),
+        if uses_scene(scenario) {
+            format!(
+                "Contact points, body regions, lever arms, covers and whether each body is constrained (quasi-static limits) or free (transient limits, {}) are the [scene]'s: the first contact with each body as the driven joint turns, with the scene arm's driven inertia in eq. 30; the region's effective spring constant (Table A.3) replaces the paper's K_h in each check.",
+                scenario.check.limits.provenance().transient_rule
+            )
+        } else {
+            format!(
+                "Body regions are {} ({} limits of the limit set); the region's effective spring constant (Table A.3) replaces the paper's K_h in each check.",
+                if constrained(scenario) { "constrained (clamped against a wall or table)" } else { "free (two-body model with the Table A.3 effective mass)" },
+                if constrained(scenario) { "quasi-static".to_string() } else { format!("transient ({})", scenario.check.limits.provenance().transient_rule) }
+            )
+        },
         pressure_assumption(scenario),
         format!(
             "Limit set `{}` ({}), sha256 {}: {} {}",

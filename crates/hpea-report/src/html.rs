@@ -121,7 +121,10 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
             esc(r.body_region.as_str()),
             esc(r.verdict.as_str()),
             esc(r.actuator.name()),
-            esc(r.body_region.as_str()),
+            esc(&match &r.contact {
+                Some(body) => format!("{} ([scene] body {body})", r.body_region.as_str()),
+                None => r.body_region.as_str().to_string(),
+            }),
             esc(r.contact_type.as_str()),
             r.speed_m_per_s,
             r.contact_distance_m,

@@ -110,12 +110,16 @@ pub struct SummaryRow {
     /// Body region.
     #[schemars(with = "String")]
     pub body_region: BodyRegion,
+    /// The `[scene]` body touched (absent without a scene: the row is the body region at the
+    /// scenario's contact distance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<String>,
     /// quasi-static (constrained) or transient (free).
     #[schemars(with = "String")]
     pub contact_type: ContactType,
     /// Approach speed.
     pub speed_m_per_s: f64,
-    /// Contact distance.
+    /// Contact distance (with a `[scene]`: the lever arm of its contact).
     pub contact_distance_m: f64,
     /// Peak force.
     pub peak_force_n: Option<f64>,

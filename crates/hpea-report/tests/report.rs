@@ -259,7 +259,7 @@ fn without_a_contact_surface_the_report_says_force_only_and_with_one_uses_the_pr
     let row = &r.summary[0];
     assert!(row.force_margin_n.unwrap() > 0.0, "{row:?}");
     assert_eq!(row.pressure_verdict, Some(Outcome::Fail));
-    let spec = hpea_report::compute::sweep_spec(&s).unwrap();
+    let spec = hpea_report::compute::validated_sweep_spec(&s).unwrap();
     let point = hpea_sweep::evaluate(&spec, &spec.point(0), &hpea_impact::Lumped::default());
     assert_eq!(point.peak_pressure_pa, row.peak_pressure_pa);
     assert!(r
@@ -268,4 +268,68 @@ fn without_a_contact_surface_the_report_says_force_only_and_with_one_uses_the_pr
         .all(|i| i.pressure_verdict == Some(Outcome::Fail)));
     assert!(r.assumptions.iter().any(|a| a.contains("Hertz")));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The shipped paper scene with its head moved so that the arm meets it at a lever arm of
+/// about 0.45 m (not the scenario's 0.7 m contact distance), and a second, free body (a
+/// hand) further out: the report must check the scene's two contacts, as `hpea sweep` does.
+fn scene_scenario() -> Scenario {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-single-link-scene.toml"),
+    )
+    .unwrap();
+    let text = text.replace(
+        "position_m = [-0.14, 0.7, 0.0]",
+        "position_m = [-0.16, 0.45, 0.0]",
+    );
+    assert!(text.contains("0.45, 0.0]"), "the shipped scene changed: adapt this test");
+    let text = text.replace(
+        "actuators = [\"electric\", \"pneumatic\", \"hybrid\"]",
+        "actuators = [\"electric\"]",
+    ) + "\n[[scene.bodies]]\nname = \"hand\"\nregion = \"hand-and-fingers\"\nshape = \"sphere\"\nradius_m = 0.05\nposition_m = [-0.12, 0.6, 0.0]\nconstrained = false\n";
+    Scenario::from_toml_str(&text, "<scene test>").unwrap()
+}
+
+#[test]
+fn a_scene_scenario_reports_the_scenes_contacts_not_a_grid_of_distances() {
+    let s = scene_scenario();
+    let scene = hpea_scenario::run::scene_contacts(&s).unwrap();
+    assert_eq!(scene.contact_points.len(), 2, "{:?}", scene.contact_points);
+    // The sweep: the scene's contacts (lever arm, region, constrained, cover) at every speed
+    // of [sweep], with the scene arm's driven inertia; not regions x 0.3..0.9 m.
+    let spec = hpea_report::compute::validated_sweep_spec(&s).unwrap();
+    assert_eq!(spec.contact_points, scene.contact_points);
+    assert_eq!(spec.base.link.inertia_kg_m2, scene.driven_inertia_kg_m2);
+    assert_eq!(spec.speeds_m_per_s, s.sweep.speeds_m_per_s.clone().unwrap());
+    // The summary: one row per contact, named, at its own lever arm and constraint.
+    let rows = hpea_report::compute::summary(&s, &|_| {}).unwrap();
+    assert_eq!(rows.len(), 2);
+    for (r, c) in rows.iter().zip(&scene.contact_points) {
+        assert_eq!(r.contact.as_deref(), Some(c.label.as_str()));
+        assert_eq!(r.body_region, c.body_region);
+        assert_eq!(r.contact_distance_m, c.contact_distance_m);
+        assert_eq!(r.contact_type, c.contact_type());
+        assert!((r.contact_distance_m - 0.7).abs() > 0.05, "{r:?}");
+    }
+    // Each row's verdict is what the sweep engine gives for that contact alone.
+    for (r, c) in rows.iter().zip(&scene.contact_points) {
+        let one = hpea_sweep::SweepSpec {
+            contact_points: vec![c.clone()],
+            speeds_m_per_s: vec![s.params.simulation.speed_m_per_s],
+            payloads_kg: vec![s.params.payload.mass_kg],
+            ..spec.clone()
+        };
+        let row = hpea_sweep::evaluate(&one, &one.point(0), &hpea_impact::Lumped::default());
+        assert_eq!(r.verdict, row.verdict);
+        assert_eq!(r.peak_force_n, row.peak_force_n);
+    }
+}
+
+#[test]
+fn without_a_scene_the_summary_rows_name_no_scene_body() {
+    let rows = hpea_report::compute::summary(&failing_scenario(), &|_| {}).unwrap();
+    assert!(rows.iter().all(|r| r.contact.is_none()));
+    let spec = hpea_report::compute::validated_sweep_spec(&failing_scenario()).unwrap();
+    assert_eq!(spec.contact_points.len(), 1);
+    assert_eq!(spec.contact_points[0].contact_distance_m, 0.7);
 }
