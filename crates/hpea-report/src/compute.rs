@@ -422,8 +422,13 @@ fn report_spec(
     let scene = uses_scene(scenario);
     let axes = hpea_scenario::run::SweepAxes {
         speeds_m_per_s: Some(speeds),
-        contact_distances_m: (!scene)
-            .then(|| scenario.sweep.contact_distances_m.clone().unwrap_or(distances)),
+        contact_distances_m: (!scene).then(|| {
+            scenario
+                .sweep
+                .contact_distances_m
+                .clone()
+                .unwrap_or(distances)
+        }),
         ..Default::default()
     };
     hpea_scenario::run::scenario_sweep_spec(scenario, &axes)
@@ -695,7 +700,7 @@ mod hash_tests {
         }),
         ("scenario.reviewer", |s| s.meta.reviewer = Some("R".into())),
         ("check.body_region", |s| {
-            s.check.body_region = BodyRegion::Chest
+            s.check.body_region = hpea_iso15066::BodyRegion::Chest
         }),
         ("check.contact_type", |s| {
             s.check.contact_type = ContactType::Transient

@@ -282,7 +282,10 @@ fn scene_scenario() -> Scenario {
         "position_m = [-0.14, 0.7, 0.0]",
         "position_m = [-0.16, 0.45, 0.0]",
     );
-    assert!(text.contains("0.45, 0.0]"), "the shipped scene changed: adapt this test");
+    assert!(
+        text.contains("0.45, 0.0]"),
+        "the shipped scene changed: adapt this test"
+    );
     let text = text.replace(
         "actuators = [\"electric\", \"pneumatic\", \"hybrid\"]",
         "actuators = [\"electric\"]",
