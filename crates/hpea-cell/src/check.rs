@@ -21,8 +21,14 @@
 //! with a drive that keeps pushing does not settle.
 //!
 //! A contact with a **constrained** region (clamping) is an impact of this project's lumped
-//! model (`hpea-impact`, the scenario's actuator and its controller, force limit and stop on
-//! the driving joint): the
+//! model (`hpea-impact`, the scenario's actuator and its controller and force limit on the
+//! driving joint) that reacts by the robot's protective stop
+//! ([`crate::StopParams::impact_stop`]): `[robot.stop]`'s IEC 60204-1 category and reaction
+//! time, the driving joint's braking deceleration at its speed at the sample
+//! ([`crate::StopParams::deceleration_rad_per_s2`]) for categories 1 and 2, and the
+//! detector of the scenario's `[stop]` or, without one, the momentum observer a category
+//! alone detects with; each row states the detector, the detection time, the category and
+//! the deceleration. The
 //! joint inertia is `m_u d^2`, so that eq. 30 gives the robot's reflected mass plus the
 //! actuator's own inertia over `d^2`, the contact distance is `d`, the cover's stiffness is
 //! the link's, the region's Annex A spring constant (and, for a free region, its effective
@@ -178,7 +184,26 @@ pub struct Row {
     pub annex_a_max_speed_m_per_s: Option<f64>,
     /// Why the verdict is not PASS, and what bounds the speed scale.
     pub note: String,
+    /// A clamped contact's protective stop: its collision detector (None: a free region,
+    /// or not simulated).
+    pub detector: Option<hpea_impact::Detector>,
+    /// When the detector fired, from contact onset, s (None: it never fired).
+    pub detection_time_s: Option<f64>,
+    /// The stop category (IEC 60204-1) the clamped contact's impact used.
+    pub stop_category: Option<u8>,
+    /// The deceleration of stop categories 1 and 2 on the driving joint, rad/s^2
+    /// ([`crate::StopParams::deceleration_rad_per_s2`]).
+    pub stop_deceleration_rad_per_s2: Option<f64>,
 }
+
+/// What a clamped contact's impact says about its protective stop: the detector, when it
+/// fired, the category and the deceleration (the columns of [`Row`]).
+type StopOutcome = (
+    Option<hpea_impact::Detector>,
+    Option<f64>,
+    Option<u8>,
+    Option<f64>,
+);
 
 /// The worst row of a group.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -348,8 +373,16 @@ impl Check<'_> {
     }
 
     /// The one-point sweep of a contact for an actuator (None with the reason when the
-    /// contact cannot be mapped onto the impact model).
-    fn spec(&self, c: &Contact, actuator: Actuator) -> Result<SweepSpec, String> {
+    /// contact cannot be mapped onto the impact model). Its stop is the robot's
+    /// ([`crate::StopParams::impact_stop`]): the category, the reaction time and the
+    /// deceleration of the driving joint at its speed in `qdot` (the joint velocities of
+    /// every sample).
+    fn spec(
+        &self,
+        c: &Contact,
+        actuator: Actuator,
+        qdot: &[Vec<f64>],
+    ) -> Result<SweepSpec, String> {
         let m_u = c.reflected_mass_kg.clone()?;
         if let Some(p) = &c.driving_problem {
             return Err(p.clone());
@@ -372,6 +405,16 @@ impl Check<'_> {
         let mut base = self.base.clone();
         base.payload.mass_kg = 0.0;
         base.simulation.contact_distance_m = d;
+        let free: Vec<String> = self.robot.free_joints().map(|j| j.name.clone()).collect();
+        let joint = free
+            .iter()
+            .position(|n| *n == c.driving_joint)
+            .ok_or_else(|| format!("no free joint `{}` drives the contact", c.driving_joint))?;
+        let w = qdot[c.sample][joint];
+        base.stop = Some(self.stop.impact_stop(
+            self.base.stop.as_ref(),
+            self.stop.deceleration_rad_per_s2(joint, &free, w),
+        ));
         let own = match self.actuator_inertia {
             ActuatorInertia::Added => 0.0,
             ActuatorInertia::InUrdf => {
@@ -481,7 +524,7 @@ impl Check<'_> {
                 if free(i) || cancel() {
                     return Err("two-body or cancelled".into());
                 }
-                let r = self.spec(&contacts[i], a).and_then(|spec| {
+                let r = self.spec(&contacts[i], a, &qdot).and_then(|spec| {
                     hpea_sweep::max_speed(&spec, a, 0, 0.0, sim, &self.search)
                         .map_err(|e| e.to_string())
                 });
@@ -489,14 +532,26 @@ impl Check<'_> {
                 r
             })
             .collect();
-        let evaluated: Vec<Result<PointResult, String>> = jobs
+        let evaluated: Vec<Result<(PointResult, StopOutcome), String>> = jobs
             .par_iter()
             .map(|&(i, a)| {
                 if free(i) || cancel() {
                     return Err("two-body or cancelled".into());
                 }
-                self.spec(&contacts[i], a)
-                    .map(|spec| hpea_sweep::evaluate(&spec, &spec.point(0), sim))
+                self.spec(&contacts[i], a, &qdot).map(|spec| {
+                    // `hpea_sweep::evaluate`, keeping what the impact says of its stop.
+                    let point = spec.point(0);
+                    let params = spec.params_for(&point);
+                    let simulated = sim.simulate(&params, a);
+                    let stop = params.stop.as_ref();
+                    let outcome = (
+                        stop.and_then(|s| s.detector()),
+                        simulated.as_ref().ok().and_then(|r| r.detection_time_s),
+                        stop.and_then(|s| s.category).map(u8::from),
+                        stop.map(|s| s.deceleration_rad_per_s2),
+                    );
+                    (hpea_sweep::assess_point(&spec, &point, simulated), outcome)
+                })
             })
             .collect();
         if cancel() {
@@ -515,7 +570,7 @@ impl Check<'_> {
                 );
                 row
             } else if free(i) {
-                self.two_body_row(trajectory, &contacts[i], a)
+                self.two_body_row(trajectory, &contacts[i], a, &qdot)
             } else {
                 self.row(
                     trajectory,
@@ -562,16 +617,26 @@ impl Check<'_> {
             speed_scale: None,
             annex_a_max_speed_m_per_s: None,
             note: String::new(),
+            detector: None,
+            detection_time_s: None,
+            stop_category: None,
+            stop_deceleration_rad_per_s2: None,
         }
     }
 
     /// The transient (free region) row: the two-body model with the cover (module docs).
-    fn two_body_row(&self, trajectory: &Trajectory, c: &Contact, actuator: Actuator) -> Row {
+    fn two_body_row(
+        &self,
+        trajectory: &Trajectory,
+        c: &Contact,
+        actuator: Actuator,
+        qdot: &[Vec<f64>],
+    ) -> Row {
         let mut row = self.empty_row(trajectory, c, actuator);
         let region = &self.cell.regions[c.region].params;
         let ct = ContactType::Transient;
         let out = (|| -> Result<(), String> {
-            let spec = self.spec(c, actuator)?;
+            let spec = self.spec(c, actuator, qdot)?;
             let params = spec.params_for(&spec.point(0));
             let m_r = hpea_impact::ContactPointModel::new(&params, actuator)
                 .map_err(|e| e.to_string())?
@@ -671,12 +736,20 @@ impl Check<'_> {
         trajectory: &Trajectory,
         c: &Contact,
         actuator: Actuator,
-        eval: &Result<PointResult, String>,
+        eval: &Result<(PointResult, StopOutcome), String>,
         search: &Result<MaxSpeed, String>,
     ) -> Row {
         let mut row = self.empty_row(trajectory, c, actuator);
         let e = match eval {
-            Ok(e) => e,
+            Ok((e, stop)) => {
+                (
+                    row.detector,
+                    row.detection_time_s,
+                    row.stop_category,
+                    row.stop_deceleration_rad_per_s2,
+                ) = *stop;
+                e
+            }
             Err(msg) => {
                 row.note = format!("not evaluated: {msg}");
                 return row;

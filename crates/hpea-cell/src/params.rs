@@ -6,6 +6,11 @@ use hpea_iso15066::BodyRegion;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CellError;
+use hpea_impact::ProtectiveStopParams;
+
+/// The deceleration that stands for an immediate stop (a stopping time or distance of zero):
+/// 1e9 rad/s^2, at rest within the first controller sample of the stop.
+pub const IMMEDIATE_STOP_DECELERATION_RAD_PER_S2: f64 = 1e9;
 
 /// The soft cover of one link (or of every link without its own: `link = "*"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -138,10 +143,11 @@ impl StopCategory {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StopParams {
-    /// The stop category (IEC 60204-1), recorded in the results; the reaction on a clamped
-    /// contact is the scenario's `[stop]` of the impact model.
+    /// The stop category (IEC 60204-1): the reaction of the impact model on a clamped
+    /// contact ([`StopParams::impact_stop`]).
     pub category: u8,
-    /// Time from the stop request until braking starts, s.
+    /// Time from the stop request until braking starts, s: the reach horizon's, and the
+    /// clamped contact's from detection until the stop takes effect.
     pub reaction_time_s: f64,
     /// The braking.
     pub braking: BrakingParams,
@@ -247,6 +253,100 @@ impl StopParams {
                 "exactly one of deceleration_rad_per_s2, stopping_time_s and table",
             )),
         }
+    }
+
+    /// The deceleration of a clamped contact's stop of category 1 or 2 on its driving joint,
+    /// the free joint `joint` (index in URDF order, among `free`) moving at `w` (rad/s, its
+    /// speed at the sample) when the stop is asked for, rad/s^2:
+    ///
+    /// * `braking.deceleration_rad_per_s2`: the joint's (or the one value for all);
+    /// * `braking.stopping_time_s` `T`, or a stopping-time table (the joint's `T` at `w`):
+    ///   `w / (2 T)`. Conservative: of the braking profiles that bring `w` to rest within
+    ///   `T` without speeding up, the one that travels farthest keeps `w` for the whole of
+    ///   `T` (`w T`); a constant deceleration `a` travels `w^2 / (2a)`, which is `w T` for
+    ///   `a = w / (2T)`. The impact model's set point then never stops short of where the
+    ///   robot may still be (it takes `2T` to rest);
+    /// * a stopping-distance table (the joint's distance `s` at `w`, as the table's time
+    ///   `2 s / w` states it): `w^2 / (2 s)`, the constant deceleration that travels exactly
+    ///   the published distance.
+    ///
+    /// A stopping time or distance of zero, or a joint at rest, is an immediate stop:
+    /// [`IMMEDIATE_STOP_DECELERATION_RAD_PER_S2`].
+    pub fn deceleration_rad_per_s2(&self, joint: usize, free: &[String], w: f64) -> f64 {
+        let w = w.abs();
+        let b = &self.braking;
+        let a = match (&b.deceleration_rad_per_s2, b.stopping_time_s, &b.table) {
+            (Some(a), _, _) => return if a.len() == 1 { a[0] } else { a[joint] },
+            (None, Some(t), _) => w / (2.0 * t),
+            (None, None, Some(tables)) => {
+                match tables.iter().find(|t| Some(&t.joint) == free.get(joint)) {
+                    Some(t) if t.stopping_distance_rad.is_some() => w / t.time_at(w),
+                    Some(t) => w / (2.0 * t.time_at(w)),
+                    None => f64::NAN,
+                }
+            }
+            (None, None, None) => f64::NAN,
+        };
+        if a.is_finite() && a > 0.0 {
+            a
+        } else {
+            IMMEDIATE_STOP_DECELERATION_RAD_PER_S2
+        }
+    }
+
+    /// The protective stop of a clamped contact's impact: the scenario's `[stop]` (its
+    /// detector and `after`), or, without one, the stop category alone (which detects with
+    /// the momentum observer at its default threshold, never the ideal force sensor), with
+    /// the robot's category, its reaction time and the driving joint's deceleration
+    /// `deceleration_rad_per_s2` ([`StopParams::deceleration_rad_per_s2`]). The scenario's
+    /// `[stop]` must agree with the robot's ([`StopParams::agrees_with`]).
+    pub fn impact_stop(
+        &self,
+        scenario: Option<&ProtectiveStopParams>,
+        deceleration_rad_per_s2: f64,
+    ) -> ProtectiveStopParams {
+        let category = hpea_impact::StopCategory::try_from(self.category).ok();
+        let mut stop = match (scenario, category) {
+            (Some(s), _) => s.clone(),
+            (None, Some(c)) => ProtectiveStopParams::with_category(c),
+            (None, None) => {
+                ProtectiveStopParams::momentum_observer(hpea_impact::DEFAULT_OBSERVER_THRESHOLD_NM)
+            }
+        };
+        stop.category = category;
+        stop.reaction_time_s = self.reaction_time_s;
+        stop.deceleration_rad_per_s2 = deceleration_rad_per_s2;
+        stop
+    }
+
+    /// Whether the scenario's `[stop]` agrees with the robot's stop: one reaction time, the
+    /// same category (or none stated: the robot's), and no deceleration of its own other than
+    /// the default (the clamped contacts brake as `robot.stop.braking` says; a stated value
+    /// equal to the default cannot be told from none and is ignored).
+    pub fn agrees_with(&self, scenario: Option<&ProtectiveStopParams>) -> Result<(), CellError> {
+        let Some(s) = scenario else {
+            return Ok(());
+        };
+        let message = if s.reaction_time_s != self.reaction_time_s {
+            format!(
+                "robot.stop.reaction_time_s = {} s and stop.reaction_time_s = {} s disagree: the robot has one reaction time (make them equal)",
+                self.reaction_time_s, s.reaction_time_s
+            )
+        } else if let Some(c) = s.category.filter(|&c| u8::from(c) != self.category) {
+            format!(
+                "robot.stop.category = {} and stop.category = {} disagree: the robot has one stop category (make them equal, or leave stop.category out: the clamped contacts take the robot's)",
+                self.category,
+                u8::from(c)
+            )
+        } else if s.deceleration_rad_per_s2 != hpea_impact::DEFAULT_STOP_DECELERATION_RAD_PER_S2 {
+            format!(
+                "stop.deceleration_rad_per_s2 = {} rad/s^2 with a [robot]: the clamped contacts brake as robot.stop.braking says (leave stop.deceleration_rad_per_s2 out)",
+                s.deceleration_rad_per_s2
+            )
+        } else {
+            return Ok(());
+        };
+        Err(CellError::Check { message })
     }
 
     /// The time the robot can still move at a sample with joint velocity `qdot` (free joints,

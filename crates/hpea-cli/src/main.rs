@@ -278,7 +278,7 @@ struct ImpactArgs {
     /// Protective stop: the momentum observer's gain K_O, 1/s [default 50].
     #[arg(long, value_name = "PER_S", allow_hyphen_values = true)]
     observer_gain: Option<f64>,
-    /// Protective stop: the stop category of IEC 60204-1 (full model): 0, 1 or 2.
+    /// Protective stop: the stop category of IEC 60204-1 (lumped and full model): 0, 1 or 2.
     #[arg(long, value_enum)]
     stop_category: Option<CategoryChoice>,
     /// Protective stop: the deceleration of categories 1 and 2, rad/s^2 [default 10].

@@ -174,17 +174,9 @@ pub struct FullImpactResult {
     pub observer_trace: Option<ObserverTrace>,
 }
 
-/// The momentum observer against the truth, one row per controller sample.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct ObserverTrace {
-    /// Time of the sample from contact onset.
-    pub time_s: Vec<f64>,
-    /// The observer's external-torque estimate `r` at the sample, N m.
-    pub estimate_nm: Vec<f64>,
-    /// The true external (contact) torque `-F_i d_i`, averaged over the sample interval
-    /// that ends at this sample (zero at the first row), N m.
-    pub contact_torque_nm: Vec<f64>,
-}
+/// The momentum observer against the truth, one row per controller sample (the type both
+/// impact models share).
+pub use hpea_impact::ObserverTrace;
 
 /// The plant parameters for the impact: the scenario's HPEA plant with the impact's payload.
 pub fn impact_plant(impact: &ImpactParams, plant: &PlantParams) -> PlantParams {
@@ -644,15 +636,9 @@ impl PreparedImpact {
                 }
             }
             if frozen.is_none() && stop_at.is_some_and(|ts| t >= ts - 1e-12) {
-                let after = stop.map_or(AfterStop::Track, |s| s.after);
                 // A stop category states its final reaction: 0 and 1 remove power (vent,
                 // or lock the chambers with `after = "hold"`), 2 keeps it.
-                let after = match category {
-                    None => after,
-                    Some(StopCategory::Two) => AfterStop::Track,
-                    Some(_) if after == AfterStop::Hold => AfterStop::Hold,
-                    Some(_) => AfterStop::Vent,
-                };
+                let after = stop.map_or(AfterStop::Track, |s| s.final_reaction());
                 frozen = Some((theta_d, after));
                 stop_motion = Some((t, theta_d, theta_d_rate));
                 peak_after = f_now;
@@ -848,6 +834,7 @@ impl PreparedImpact {
             stop_category: category,
             model,
             trace,
+            observer_trace: None,
         };
         let k_joint = locked_valve_stiffness_nm_per_rad(&self.plant, 1e-4)?;
         Ok(FullImpactResult {

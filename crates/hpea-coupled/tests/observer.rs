@@ -129,3 +129,36 @@ fn category_0_detected_by_the_observer_vents_and_reports_the_vent_time() {
     let (err, _) = observer_error(&r, hpea_impact::DEFAULT_OBSERVER_GAIN_PER_S);
     assert!(err.is_finite());
 }
+
+/// The lumped and the full model mean the same by a stop category: for the paper's
+/// pneumatic impact with a category 1 stop and no detector stated, both detect with the
+/// momentum observer at its default threshold within the same order of magnitude of time
+/// (within a factor 3 of each other; the full model's observer sees sensor lags and the
+/// plant's nonlinear air, the lumped one the linear air spring), and both end with the
+/// chambers vented.
+///
+/// Catches: a lumped model that detects with the ideal force sensor, or with another
+/// threshold or gain, a torque that is not the force times `d_i`, and a category mapped to
+/// another reaction in one of the models.
+#[test]
+fn lumped_and_full_models_agree_on_a_category_1_stop() {
+    let stop = ProtectiveStopParams::with_category(StopCategory::One);
+    let full = run(stop.clone(), Actuator::Pneumatic).result;
+    let mut p = ImpactParams::paper();
+    p.stop = Some(stop);
+    let lumped = hpea_impact::simulate(&p, Actuator::Pneumatic, RunOptions::default()).unwrap();
+    for r in [&full, &lumped] {
+        assert_eq!(r.detector, Some(hpea_impact::Detector::MomentumObserver));
+        assert_eq!(r.stop_category, Some(StopCategory::One));
+        assert_eq!(r.after_stop, Some(AfterStop::Vent));
+    }
+    let (tf, tl) = (
+        full.detection_time_s.expect("full model detects"),
+        lumped.detection_time_s.expect("lumped model detects"),
+    );
+    println!("detection: full {tf} s, lumped {tl} s");
+    assert!(
+        tl / tf <= 3.0 && tf / tl <= 3.0,
+        "detection: full model {tf} s, lumped model {tl} s"
+    );
+}

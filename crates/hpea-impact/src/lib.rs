@@ -49,5 +49,5 @@ pub use params::{
     DEFAULT_STOP_DECELERATION_RAD_PER_S2,
 };
 pub use settle::{Observation, SettledBy, Settling, SettlingParams};
-pub use sim::{simulate, simulate_all, ImpactResult, RunOptions, Trace};
+pub use sim::{simulate, simulate_all, ImpactResult, ObserverTrace, RunOptions, Trace};
 pub use simulator::{Lumped, SimulationError, Simulator};

@@ -76,8 +76,10 @@ pub enum Detector {
     PositionError,
     /// The generalized-momentum observer (De Luca and Mattone 2005,
     /// `hpea_control::MomentumObserver`) on the joint's own signals: fires when the
-    /// magnitude of its external-torque estimate reaches `observer_threshold_nm`. Full model
-    /// only (the lumped models have no joint signals to observe).
+    /// magnitude of its external-torque estimate reaches `observer_threshold_nm`. In the
+    /// full model on the sensed angle, motor torque and chamber pressures; in the lumped
+    /// model on the sampled arm velocity and the actuator force the controller knows
+    /// (`crate::sim`'s observer: the torque is the force times `d_i`).
     MomentumObserver,
 }
 
@@ -93,11 +95,19 @@ impl Detector {
 }
 
 /// Stop categories of IEC 60204-1 (9.2.2), as a protective stop's reaction (`category = 0`,
-/// `1` or `2` in `[stop]`; full model only).
+/// `1` or `2` in `[stop]`), with the same meaning in the full and the lumped model
+/// ([`ProtectiveStopParams::final_reaction`]). In the lumped model the deceleration of
+/// categories 1 and 2 at the contact point is `deceleration_rad_per_s2 d_i` (`x = d_i
+/// theta`), the controllers (eqs. 32, 36, 38) track the decelerating set point with its
+/// `M^_r x_d''` term, and power removed is the electric drive's force zero (no holding
+/// brake is modelled: the joint is then free but for its friction, eq. 31), the pneumatic
+/// command zero (delivered `t_d` later, eq. 37: `after = "vent"`) or the delivered force
+/// held (`after = "hold"`: the chambers locked); the hybrid's motor off.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(try_from = "u8", into = "u8")]
 pub enum StopCategory {
-    /// Category 0, an uncontrolled stop: power removed at once. The motor is off (braked);
+    /// Category 0, an uncontrolled stop: power removed at once. The motor's torque is zero
+    /// (no holding brake is modelled, in either model);
     /// the valves vent both chamber groups (`after = "vent"`, the default for a category;
     /// the force decays as fast as the exhaust valves' ISO 6358 flow lets the air out) or
     /// lock the chambers (`after = "hold"`: all valves shut, the force held).
@@ -187,14 +197,14 @@ pub struct ProtectiveStopParams {
     pub position_error_threshold_m: Option<f64>,
     /// Momentum-observer detector: fires at the first controller sample at which the
     /// magnitude of the observer's external-torque estimate reaches this (N m at the
-    /// joint). Full model only.
+    /// joint). Both models.
     #[serde(default)]
     pub observer_threshold_nm: Option<f64>,
     /// The observer's gain `K_O` (default [`DEFAULT_OBSERVER_GAIN_PER_S`]).
     #[serde(default = "default_observer_gain_per_s")]
     pub observer_gain_per_s: f64,
     /// The stop category (IEC 60204-1: 0, 1 or 2; none: the reaction is `after` alone, as
-    /// before). Full model only.
+    /// before). Both models.
     #[serde(default)]
     pub category: Option<StopCategory>,
     /// Deceleration of the desired motion in categories 1 and 2 (default
@@ -302,9 +312,18 @@ impl ProtectiveStopParams {
             .is_some_and(|t| external_torque_estimate_nm.abs() >= t)
     }
 
-    /// Whether the stop needs the full model (a momentum observer or a stop category).
-    pub fn needs_full_model(&self) -> bool {
-        self.effective_observer_threshold_nm().is_some() || self.category.is_some()
+    /// What the actuators do once the stop is in effect (after the deceleration of
+    /// categories 1 and 2): `after` without a category; with one, as IEC 60204-1 states it:
+    /// categories 0 and 1 remove power (the chambers vent, or lock with `after = "hold"`;
+    /// the electric drive's force is zero either way), category 2 keeps it (`track`: the
+    /// controllers hold the rest position). The one rule of both impact models.
+    pub fn final_reaction(&self) -> AfterStop {
+        match self.category {
+            None => self.after,
+            Some(StopCategory::Two) => AfterStop::Track,
+            Some(_) if self.after == AfterStop::Hold => AfterStop::Hold,
+            Some(_) => AfterStop::Vent,
+        }
     }
 
     /// Checks the stop: exactly one detector with a finite threshold > 0, and a reaction

@@ -32,7 +32,7 @@ use serde::Serialize;
 
 use crate::error::ImpactError;
 use crate::model::{Actuator, ContactPointModel};
-use crate::params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState};
+use crate::params::{AfterStop, AirStiffnessModel, ImpactParams, InitialState, StopCategory};
 use crate::settle::{energy_bound, EnergyBound, Observation, SettledBy, Settling, Snapshot};
 use hpea_contact::real::{ContactLaw, Real};
 
@@ -185,6 +185,86 @@ pub struct ImpactResult {
     pub model: ContactPointModel,
     /// The time trace, when asked for.
     pub trace: Option<Trace>,
+    /// With a momentum-observer stop and a trace asked for: the observer's estimate and the
+    /// true contact torque at every controller sample (not serialised).
+    #[serde(skip)]
+    pub observer_trace: Option<ObserverTrace>,
+}
+
+/// The momentum observer against the truth, one row per controller sample (both models).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ObserverTrace {
+    /// Time of the sample from contact onset.
+    pub time_s: Vec<f64>,
+    /// The observer's external-torque estimate `r` at the sample, N m.
+    pub estimate_nm: Vec<f64>,
+    /// The true external (contact) torque `-F_i d_i`, averaged over the sample interval
+    /// that ends at this sample (zero at the first row), N m.
+    pub contact_torque_nm: Vec<f64>,
+}
+
+/// The generalized-momentum observer of De Luca and Mattone (2005) in the lumped model's
+/// coordinates (the contact point, force units; the torque is the force times `d_i`), as
+/// `hpea_control::MomentumObserver` is on the full model's joint.
+///
+/// With the momentum `p = M_r x_r'` (`M_r` the equivalent mass of eq. 30, arm and piston),
+/// the residual
+///
+/// ```text
+/// r_k = K_O [ p_k - p_0 - sum_{j<k} T_s (F_a,j - F_f(v_j) + r_j) ]
+/// ```
+///
+/// obeys `r' = K_O (F_ext - r)` up to the rectangle rule: a first-order estimate of the
+/// external force `F_ext = -F_i` with the time constant `1/K_O`. It sees what the
+/// controller sees at each sample `j`: the sampled arm velocity `v_j`, and the actuator
+/// force over the sample interval that starts there, `F_a,j`: the electric command after
+/// clipping (held), the delivered pneumatic force `F_p` (what the sensed chamber pressures
+/// give by eq. 2: the pressures act on the pistons, eq. 43) plus the hybrid's motor
+/// command. Its friction model is the controller's nominal one, the moving branch of eq. 31
+/// (`f_k sign(v) + k_v v` outside the zero-velocity band, zero inside it, where the static
+/// friction is indeterminate: a joint stuck against the body is estimated with an error up
+/// to `f_s`). With the piston, `p' = F_p + F'_e - F_f - F_i - M_p (x_p'' - x_r'')`: the
+/// piston's motion relative to the arm is the model error the air spring adds.
+///
+/// The rectangle rule makes the response to a step in the external force
+/// `r_k = F (1 - (1 - K_O T_s)^k)` instead of `F (1 - exp(-K_O k T_s))`: at most
+/// `K_O T_s / (2 e)` of the step apart (0.9 % at the default 50 1/s and 1 ms).
+#[derive(Debug, Clone, Copy)]
+struct MomentumObserver {
+    gain_per_s: f64,
+    period_s: f64,
+    mass_kg: f64,
+    f_k: f64,
+    k_v: f64,
+    band: f64,
+    p0: f64,
+    integral: f64,
+    /// The velocity at the last sample.
+    v: f64,
+    /// The force held over the interval from the last sample (`F_a - F_f(v) + r` there).
+    rate: f64,
+    residual_n: f64,
+}
+
+impl MomentumObserver {
+    /// The sample at arm velocity `v`: the external force estimate, N.
+    fn sample(&mut self, v: f64) -> f64 {
+        self.integral += self.period_s * self.rate;
+        self.residual_n = self.gain_per_s * (self.mass_kg * v - self.p0 - self.integral);
+        self.v = v;
+        self.residual_n
+    }
+
+    /// The actuator force `f_a` the controller holds from the last sample on.
+    fn hold(&mut self, f_a: f64) {
+        let v = self.v;
+        let f_f = if v.abs() > self.band {
+            self.f_k.copysign(v) + self.k_v * v
+        } else {
+            0.0
+        };
+        self.rate = f_a - f_f + self.residual_n;
+    }
 }
 
 impl ImpactResult {
@@ -487,9 +567,12 @@ impl<T: Real> Observer<T> {
 }
 
 /// The controller laws at the contact point, eqs. 32, 36 and 38 (with `x_d'' = 0`: the
-/// desired trajectory moves at constant speed into the head).
+/// desired trajectory moves at constant speed into the head, except while a stop of
+/// category 1 or 2 decelerates it, [`Controller::main_decelerating`]).
 struct Controller {
     on: bool,
+    /// `M^_r`, the nominal equivalent mass of the `M^_r x_d''` term of eqs. 32 and 36.
+    mass_kg: f64,
     kp: f64,
     kd: f64,
     feedforward: f64,
@@ -508,6 +591,19 @@ impl Controller {
             return (0.0, false);
         }
         clip(self.feedforward - self.kp * e - self.kd * de, self.limit)
+    }
+
+    /// [`Controller::main`] with the desired acceleration `a_d` (the term `M^_r x_d''` of
+    /// eqs. 32 and 36), while a stop of category 1 or 2 decelerates the desired motion.
+    #[inline(always)]
+    fn main_decelerating(&self, e: f64, de: f64, a_d: f64) -> (f64, bool) {
+        if !self.on {
+            return (0.0, false);
+        }
+        clip(
+            self.mass_kg * a_d + self.feedforward - self.kp * e - self.kd * de,
+            self.limit,
+        )
     }
 
     /// Hybrid motor command `F'_e` (eq. 38), clipped.
@@ -589,12 +685,28 @@ pub(crate) struct Run<'a> {
     bound_consts: EnergyBound,
     /// Protective stop: detection at a sample, effect a whole number of samples later.
     detection_time: Option<f64>,
-    /// The lumped model's momentum-observer residual, N m (updated at each sample in
+    /// The momentum observer of a stop that asks for one (updated at each sample in
     /// `events`).
-    observer_nm: f64,
+    observer: Option<MomentumObserver>,
+    /// Its estimate against the contact torque, when a trace is recorded.
+    observer_trace: Option<ObserverTrace>,
+    /// The contact torque summed over the steps since the last sample (for the trace).
+    torque_sum: f64,
     stop_step: Option<u64>,
-    /// (frozen x_d, reaction)
+    /// (frozen x_d, final reaction): the stop in effect. Under a category 1 or 2 stop that
+    /// is still decelerating (`ramp`), the reaction once at rest.
     stopped_at: Option<(f64, AfterStop)>,
+    /// The stop category (IEC 60204-1), when the stop states one.
+    category: Option<StopCategory>,
+    /// The controlled deceleration of categories 1 and 2 at the contact point,
+    /// `stop.deceleration_rad_per_s2 d_i`, m/s^2.
+    decel_m_per_s2: f64,
+    /// Categories 1 and 2 while the desired motion decelerates to rest: (the step the stop
+    /// took effect, `x_d` and `x_d'` then).
+    ramp: Option<(u64, f64, f64)>,
+    /// The step the final reaction began: the stop's step, or the end of the deceleration
+    /// of categories 1 and 2.
+    reaction_step: Option<u64>,
     main_at_limit: u64,
     motor_at_limit: bool,
     last_sat: bool,
@@ -617,13 +729,6 @@ impl<'a> Run<'a> {
         options: RunOptions,
     ) -> Result<Self, ImpactError> {
         let model = ContactPointModel::new(params, actuator)?;
-        if let Some(c) = params.stop.as_ref().and_then(|s| s.category) {
-            return Err(ImpactError::invalid(
-                "stop.category",
-                u8::from(c),
-                "none in the lumped model (and the electric actuator, whose full model is the lumped one): stop categories 0-2 need the full HPEA model, --model full with --actuator pneumatic or hybrid; the lumped model reacts as stop.after says",
-            ));
-        }
         let sim = &params.simulation;
         let dt = sim.dt_s;
         let v0 = sim.speed_m_per_s;
@@ -651,6 +756,7 @@ impl<'a> Run<'a> {
         };
         let ctrl = Controller {
             on: sim.controllers_enabled,
+            mass_kg: model.equivalent_mass_kg,
             kp: model.position_gain_n_per_m,
             kd: model.derivative_gain_n_s_per_m,
             feedforward: model.friction_compensation_n,
@@ -747,6 +853,30 @@ impl<'a> Run<'a> {
                 }
             },
         };
+        // The stop's momentum observer, at rest in its own terms at contact onset: p_0 is the
+        // momentum then, nothing integrated yet.
+        let observer = params
+            .stop
+            .as_ref()
+            .filter(|p| p.effective_observer_threshold_nm().is_some())
+            .map(|p| MomentumObserver {
+                gain_per_s: p.observer_gain_per_s,
+                period_s: sim.controller_period_s,
+                mass_kg: model.equivalent_mass_kg,
+                f_k: forces.f_k,
+                k_v: forces.k_v,
+                band: sim.zero_velocity_band_m_per_s,
+                p0: model.equivalent_mass_kg * v_r,
+                integral: 0.0,
+                v: v_r,
+                rate: 0.0,
+                residual_n: 0.0,
+            });
+        // Categories 1 and 2 decelerate the joint at `deceleration_rad_per_s2`: at the contact
+        // point, `x = d_i theta`, that is `d_i` times it.
+        let decel_m_per_s2 = params.stop.as_ref().map_or(0.0, |s| {
+            s.deceleration_rad_per_s2 * model.contact_distance_m
+        });
         let mut run = Run {
             params,
             actuator,
@@ -771,9 +901,17 @@ impl<'a> Run<'a> {
             trace,
             bound_consts,
             detection_time: None,
-            observer_nm: 0.0,
+            observer,
+            observer_trace: observer
+                .filter(|_| options.record_trace)
+                .map(|_| ObserverTrace::default()),
+            torque_sum: 0.0,
             stop_step: None,
             stopped_at: None,
+            category: params.stop.as_ref().and_then(|s| s.category),
+            decel_m_per_s2,
+            ramp: None,
+            reaction_step: None,
             main_at_limit: 0,
             motor_at_limit: actuator != Actuator::Hybrid,
             last_sat: false,
@@ -786,6 +924,35 @@ impl<'a> Run<'a> {
         };
         run.record(0.0, x_d0);
         Ok(run)
+    }
+
+    /// The desired motion of a category 1 or 2 stop (`ramp`: the step `n0` it took effect,
+    /// `x_0`, `w_0`) at time
+    /// `t`: `x_d`, `x_d'`, `x_d''` and whether it is at rest. From `x_d` and `x_d' = w_0`
+    /// then, `x_d'' = -a sign(w_0)` until `x_d' = 0` at `tau = |w_0|/a`, then rest there.
+    fn ramp_at(&self, (n0, x0, w0): (u64, f64, f64), t: f64) -> (f64, f64, f64, bool) {
+        let a_stop = self.decel_m_per_s2;
+        let tau = t - n0 as f64 * self.dt;
+        let t_rest = w0.abs() / a_stop;
+        let a = -a_stop.copysign(w0);
+        if tau < t_rest {
+            (x0 + w0 * tau + 0.5 * a * tau * tau, w0 + a * tau, a, false)
+        } else {
+            (x0 + w0 * t_rest + 0.5 * a * t_rest * t_rest, 0.0, 0.0, true)
+        }
+    }
+
+    /// The set point at time `t`: `x_d`, `x_d'`, `x_d''` and the reaction of a stop in
+    /// effect (None before the stop, and while categories 1 and 2 decelerate).
+    fn set_point(&self, t: f64) -> (f64, f64, f64, Option<AfterStop>) {
+        match (self.ramp, self.stopped_at) {
+            (Some(ramp), _) => {
+                let (x, v, a, _) = self.ramp_at(ramp, t);
+                (x, v, a, None)
+            }
+            (None, Some((x, after))) => (x, 0.0, 0.0, Some(after)),
+            (None, None) => (self.x_d0 + self.v0 * t, self.v0, 0.0, None),
+        }
     }
 
     /// Appends the current state to the trace (when one is recorded).
@@ -842,24 +1009,31 @@ impl<'a> Run<'a> {
         let actuator = self.actuator;
         let stop = params.stop.as_ref();
         let t = n as f64 * dt;
+        if self.observer_trace.is_some() && n > 0 {
+            // With a trace every step ends here: the contact torque at its end.
+            self.torque_sum -= self.st.ev.f_i * self.model.contact_distance_m;
+        }
         // Controller events at step n: a new sample, and the delayed pneumatic force.
         let mut changed = false;
         if n % steps_per_sample == 0 {
             if let Some(e) = self.non_finite(t) {
                 return Err(e);
             }
-            // The momentum observer of the lumped model: with its exact model and
-            // noise-free signals, De Luca and Mattone's residual is the first-order lag
-            // `r' = K_O (tau_ext - r)` of the external (contact) torque `F_i d_i`,
-            // discretised exactly for a torque held over the sample.
-            if let Some(p) = stop.filter(|p| p.effective_observer_threshold_nm().is_some()) {
-                let g = 1.0 - (-p.observer_gain_per_s * sim.controller_period_s).exp();
-                self.observer_nm +=
-                    g * (self.st.ev.f_i * self.model.contact_distance_m - self.observer_nm);
+            // The momentum observer's estimate at this sample (before the controller acts).
+            let estimate_nm = self
+                .observer
+                .as_mut()
+                .map(|o| o.sample(self.st.v_r) * self.model.contact_distance_m);
+            if let (Some(tr), Some(r)) = (self.observer_trace.as_mut(), estimate_nm) {
+                tr.time_s.push(t);
+                tr.estimate_nm.push(r);
+                tr.contact_torque_nm
+                    .push(self.torque_sum / steps_per_sample as f64);
+                self.torque_sum = 0.0;
             }
             if let (Some(p), None) = (stop, self.detection_time) {
                 if p.fires(self.st.ev.f_i, self.st.x_r - (x_d0 + v0 * t))
-                    || p.observer_fires(self.observer_nm)
+                    || estimate_nm.is_some_and(|r| p.observer_fires(r))
                 {
                     self.detection_time = Some(t);
                     let samples = (p.reaction_time_s / sim.controller_period_s - 1e-9)
@@ -869,15 +1043,31 @@ impl<'a> Run<'a> {
                 }
             }
             if self.stopped_at.is_none() && self.stop_step == Some(n) {
-                let after = stop.map_or(AfterStop::Track, |p| p.after);
-                self.stopped_at = Some((x_d0 + v0 * t, after));
+                let after = stop.map_or(AfterStop::Track, |p| p.final_reaction());
+                let x_s = x_d0 + v0 * t;
+                self.stopped_at = Some((x_s, after));
                 self.obs.after_stop = true;
                 self.obs.peak_after_stop = self.st.ev.f_i;
+                if matches!(self.category, Some(StopCategory::One | StopCategory::Two)) {
+                    // The desired motion decelerates from where it is, at its speed.
+                    self.ramp = Some((n, x_s, v0));
+                } else {
+                    self.reaction_step = Some(n);
+                }
             }
-            let (x_d, v_d, after) = match self.stopped_at {
-                Some((x, after)) => (x, 0.0, Some(after)),
-                None => (x_d0 + v0 * t, v0, None),
-            };
+            // Categories 1 and 2: at the first sample at rest the desired position stays
+            // where the deceleration ended, and the final reaction begins (as the full model).
+            if let Some(ramp) = self.ramp {
+                let (x_rest, _, _, at_rest) = self.ramp_at(ramp, t);
+                if at_rest {
+                    self.ramp = None;
+                    self.reaction_step = Some(n);
+                    if let Some((x, _)) = self.stopped_at.as_mut() {
+                        *x = x_rest;
+                    }
+                }
+            }
+            let (x_d, v_d, a_d, after) = self.set_point(t);
             let e = self.st.x_r - x_d;
             let de = self.st.v_r - v_d;
             let (cmd, sat) = match after {
@@ -887,6 +1077,7 @@ impl<'a> Run<'a> {
                 Some(AfterStop::Hold) if !pneumatic => (0.0, false),
                 // Hold: the pressures (the delivered force) stay as they are.
                 Some(AfterStop::Hold) => (self.f_act, false),
+                _ if a_d != 0.0 => self.ctrl.main_decelerating(e, de, a_d),
                 _ => self.ctrl.main(e, de),
             };
             self.saturated |= sat;
@@ -914,7 +1105,7 @@ impl<'a> Run<'a> {
             }
             changed = true;
         }
-        let holding = matches!(self.stopped_at, Some((_, AfterStop::Hold)));
+        let holding = self.ramp.is_none() && matches!(self.stopped_at, Some((_, AfterStop::Hold)));
         if pneumatic && !holding && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
             let k = ((n - delay_steps) / steps_per_sample) as usize;
             if let Some(&f) = self.history.get(k) {
@@ -927,7 +1118,15 @@ impl<'a> Run<'a> {
                 .forces
                 .eval_for(pneumatic, free, &self.st, self.f_act, self.f_m);
         }
+        if n % steps_per_sample == 0 {
+            // The force the observer takes as held until the next sample.
+            let f_a = self.f_act + self.f_m;
+            if let Some(o) = self.observer.as_mut() {
+                o.hold(f_a);
+            }
+        }
         if n % steps_per_sample == 0 && self.settling.is_none() {
+            let v_ramp = self.set_point(n as f64 * dt).1;
             let cfg = &sim.settling;
             let ctrl = &self.ctrl;
             let (st, obs) = (&self.st, &mut self.obs);
@@ -945,7 +1144,13 @@ impl<'a> Run<'a> {
                 self.n_steps = n;
                 return Ok(None);
             }
-            let after = self.stopped_at.map(|(_, a)| a);
+            // While categories 1 and 2 decelerate, the set point moves: as tracking.
+            let ramping = self.ramp.is_some();
+            let after = if ramping {
+                Some(AfterStop::Track)
+            } else {
+                self.stopped_at.map(|(_, a)| a)
+            };
             // 1. Energy bound: the drive is fixed for good (constrained body only).
             let fixed = !free
                 && if !ctrl.on {
@@ -957,7 +1162,7 @@ impl<'a> Run<'a> {
                             f_act == 0.0
                                 && f_m == 0.0
                                 && (!pneumatic
-                                    || n >= self.stop_step.unwrap_or(0)
+                                    || n >= self.reaction_step.unwrap_or(0)
                                         + delay_steps
                                         + steps_per_sample)
                         }
@@ -1024,12 +1229,18 @@ impl<'a> Run<'a> {
             // 2. Stationary against a fixed set point; 3. a free body moving away.
             if self.settling.is_none() {
                 let vb = cfg.velocity_band_m_per_s;
-                let set_point_fixed = !ctrl.on || v0 == 0.0 || after.is_some();
+                let set_point_fixed = !ctrl.on || (!ramping && (v0 == 0.0 || after.is_some()));
                 let at_rest =
                     (st.v_r - st.v_h).abs() <= vb && (!pneumatic || (st.v_p - st.v_h).abs() <= vb);
                 let stationary = set_point_fixed && at_rest && obs.run_max - obs.run_min <= band;
                 // The speed the arm's set point moves at (none without controllers).
-                let v_d = if after.is_some() || !ctrl.on { 0.0 } else { v0 };
+                let v_d = if ramping {
+                    v_ramp
+                } else if after.is_some() || !ctrl.on {
+                    0.0
+                } else {
+                    v0
+                };
                 let separated = free
                     && !obs.in_contact
                     && obs.run_max == 0.0
@@ -1090,9 +1301,7 @@ impl<'a> Run<'a> {
         self.n = end;
         if self.trace.is_some() {
             let t_rec = end as f64 * self.dt;
-            let x_d = self
-                .stopped_at
-                .map_or(self.x_d0 + self.v0 * t_rec, |(x, _)| x);
+            let x_d = self.set_point(t_rec).0;
             self.record(t_rec, x_d);
             self.last_recorded = end;
         }
@@ -1100,13 +1309,13 @@ impl<'a> Run<'a> {
 
     /// The summary of the run, once [`Run::events`] has returned `None`.
     pub(crate) fn finish(mut self) -> Result<ImpactResult, ImpactError> {
-        let (dt, v0, x_d0) = (self.dt, self.v0, self.x_d0);
+        let (dt, v0) = (self.dt, self.v0);
         let sim = &self.params.simulation;
         let n_steps = self.n_steps;
         let observed_s = n_steps as f64 * dt;
         if self.trace.is_some() && self.last_recorded != n_steps {
             // Observation ended early (settled or unbounded): the state it ended in.
-            let x_d = self.stopped_at.map_or(x_d0 + v0 * observed_s, |(x, _)| x);
+            let x_d = self.set_point(observed_s).0;
             self.record(observed_s, x_d);
         }
         if let Some(e) = self.non_finite(observed_s) {
@@ -1195,9 +1404,10 @@ impl<'a> Run<'a> {
             peak_force_after_stop_n: stopped_at.map(|_| peak_after_stop),
             after_stop: stopped_at.map(|(_, a)| a),
             detector: self.params.stop.as_ref().and_then(|s| s.detector()),
-            stop_category: None,
+            stop_category: self.category,
             model,
             trace,
+            observer_trace: self.observer_trace.take(),
         })
     }
 }

@@ -270,6 +270,14 @@ pub fn results_columns(setup: &CellSetup, result: &CheckResult) -> Vec<Column> {
         num("annex_a_max_speed_m_per_s", &|r| {
             r.annex_a_max_speed_m_per_s
         }),
+        text("detector", &|r| {
+            r.detector.map_or(String::new(), |d| d.name().to_string())
+        }),
+        num("detection_time_s", &|r| r.detection_time_s),
+        num("stop_category", &|r| r.stop_category.map(f64::from)),
+        num("stop_deceleration_rad_per_s2", &|r| {
+            r.stop_deceleration_rad_per_s2
+        }),
         text("note", &|r| r.note.clone()),
     ];
     for j in 0..setup.robot.dof() {
@@ -316,6 +324,9 @@ fn worst_json(rows: &[Row], w: &Option<Worst>) -> serde_json::Value {
                     "peak_force_n": r.peak_force_n,
                     "limit_n": r.limit_n,
                     "speed_scale": r.speed_scale,
+                    "detector": r.detector.map(|d| d.name()),
+                    "detection_time_s": r.detection_time_s,
+                    "stop_category": r.stop_category,
                     "note": r.note,
                 }
             })
@@ -348,6 +359,18 @@ pub fn summary_json(
             "reaction_time_s": stop.reaction_time_s,
             "braking": stop.braking,
             "reach_horizon_s": s.horizon_s,
+            // What the clamped contacts' impacts react by: the robot's category and
+            // reaction time, the detector of the scenario's [stop] (or, without one, the
+            // momentum observer a category alone uses).
+            "clamped_contacts": {
+                "category": stop.category,
+                "reaction_time_s": stop.reaction_time_s,
+                "detector": stop
+                    .impact_stop(scenario.params.stop.as_ref(), 1.0)
+                    .detector()
+                    .map(|d| d.name()),
+                "detector_from": if scenario.params.stop.is_some() { "[stop]" } else { "robot.stop.category" },
+            },
         },
         "limits": scenario.check.limits.id(),
         "samples": s.samples,

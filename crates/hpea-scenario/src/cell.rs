@@ -204,17 +204,12 @@ impl CellSetup {
                     .collect::<Vec<_>>(),
             )
             .map_err(|e| err(scenario, format!("[robot.stop] {e}")))?;
-        if let (Some(stop), reaction) = (&scenario.params.stop, section.stop.reaction_time_s) {
-            if stop.reaction_time_s != reaction {
-                return Err(err(
-                    scenario,
-                    format!(
-                        "robot.stop.reaction_time_s = {reaction} s and stop.reaction_time_s = {} s disagree: the robot has one reaction time (make them equal)",
-                        stop.reaction_time_s
-                    ),
-                ));
-            }
-        }
+        // The clamped contacts react by the robot's stop: the scenario's [stop] may add a
+        // detector and `after`, never a second category, reaction time or deceleration.
+        section
+            .stop
+            .agrees_with(scenario.params.stop.as_ref())
+            .map_err(|e| err(scenario, e))?;
         let person = scenario.person.clone().unwrap_or_default();
         let mut regions = match &person.posture {
             Some(p) => hpea_cell::posture::regions(p)

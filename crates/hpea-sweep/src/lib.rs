@@ -484,7 +484,10 @@ pub fn evaluate_many(
 }
 
 /// The row of one design point from its simulation: the force and pressure verdicts.
-fn assess_point(
+/// [`evaluate`] is `assess_point(spec, point, sim.simulate(..))`; a caller that needs more
+/// of the simulation than the row holds (the trajectory check: the stop's detection time)
+/// simulates itself and assesses here.
+pub fn assess_point(
     spec: &SweepSpec,
     point: &DesignPoint,
     simulated: Result<ImpactResult, SimulationError>,

@@ -93,6 +93,15 @@ pub enum Check {
     ObserverEstimateError,
     /// Momentum observer at its default threshold: detection time from contact onset (s).
     ObserverDetectionTime,
+    /// Lumped model: the momentum observer's largest difference from the ideal observer's
+    /// response to the true contact torque before the joint first sticks, over the largest
+    /// contact torque.
+    LumpedObserverEstimateError,
+    /// Lumped model, electric, no friction, stop category 0: the largest difference of the
+    /// contact force after the stop from the free mass-spring oscillation that starts from
+    /// the state at the stop, over its amplitude.
+    #[serde(rename = "category-0-free-oscillation")]
+    Category0FreeOscillation,
     /// Full model at zero speed: peak force against the friction compensator's bound.
     FullZeroSpeed,
     /// Full model at a tiny speed: final force against the quasi-static force.

@@ -227,13 +227,6 @@ fn a_bad_percentile_or_monte_carlo_setting_in_a_report_is_one_clear_error() {
             vec!["report.samples", "0"],
         ),
         (
-            // The report's impacts, summary and sweep are the lumped model's, which has no
-            // stop categories: refused before anything is written.
-            "category.toml",
-            scenario("[stop]\ncategory = 0\n", "95", 3, 7),
-            vec!["stop.category", "lumped"],
-        ),
-        (
             "electric.toml",
             "[scenario]\nactuators = [\"electric\"]\n[report]\npercentile = 95\n".to_string(),
             vec!["report.percentile", "pneumatic or hybrid"],

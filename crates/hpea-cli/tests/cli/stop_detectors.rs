@@ -128,10 +128,17 @@ fn bad_detector_and_category_options_are_one_clear_error() {
         &["--observer-gain", "protective stop"],
     );
     assert_bad_input(&["impact", "--stop-category", "3"], &["--stop-category"]);
-    // Categories need the full HPEA model.
     assert_bad_input(
-        &["impact", "--stop-category", "0"],
-        &["stop.category", "--model full"],
+        &[
+            "impact",
+            "--model",
+            "lumped",
+            "--stop-category",
+            "1",
+            "--stop-deceleration",
+            "0",
+        ],
+        &["stop.deceleration_rad_per_s2"],
     );
     assert_bad_input(
         &[
@@ -153,5 +160,45 @@ fn bad_detector_and_category_options_are_one_clear_error() {
         &sb,
         &["impact", sb.path("bad.toml").to_str().unwrap()],
         &["category"],
+    );
+}
+
+/// The lumped model takes a stop category too (issue 14: every actuator, the electric one
+/// included): a category alone detects with the momentum observer and says so, and the
+/// categories react as IEC 60204-1 says (0 and 1 remove power: `vent`; 2 keeps it: `track`).
+#[test]
+fn the_lumped_model_takes_a_stop_category_for_every_actuator() {
+    let sb = Sandbox::new("lumped-category");
+    let run = |c: &str| {
+        impact_json(
+            &sb,
+            &["--model", "lumped", "--stop-category", c],
+        )
+    };
+    let (c0, c1, c2) = (run("0"), run("1"), run("2"));
+    for a in ["electric", "pneumatic", "hybrid"] {
+        for (rows, c, after) in [(&c0, 0, "vent"), (&c1, 1, "vent"), (&c2, 2, "track")] {
+            let r = row(rows, a);
+            assert_eq!(field(r, "detector"), &Value::from("momentum-observer"), "{a}");
+            assert_eq!(field(r, "stop_category"), &Value::from(c), "{a}");
+            assert_eq!(field(r, "after_stop"), &Value::from(after), "{a} {c}");
+            let td = num(r, "detection_time_s");
+            assert!(td > 0.0 && td < 0.02, "{a}: detected at {td} s");
+        }
+    }
+    // Category 2 keeps the drive on: the electric arm keeps pressing.
+    let (e0, e2) = (row(&c0, "electric"), row(&c2, "electric"));
+    assert!(
+        num(e2, "final_force_n") > 0.0 && num(e0, "peak_force_n") > 0.0,
+        "category 0: {e0:?}, category 2: {e2:?}"
+    );
+    // The table says it too.
+    let args = ["impact", "--actuator", "electric", "--stop-category", "1"];
+    let out = sb.hpea(&args);
+    assert_success(&args, &out);
+    let text = stdout(&out);
+    assert!(
+        text.contains("momentum-observer detector, detected at") && text.contains("category 1"),
+        "{text}"
     );
 }

@@ -219,6 +219,8 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         Check::StopFinalOverPeak => stop::stop_final_over_peak(case),
         Check::ObserverEstimateError => stop::observer_estimate_error(case),
         Check::ObserverDetectionTime => stop::observer_detection_time(case),
+        Check::LumpedObserverEstimateError => stop::lumped_observer_estimate_error(case),
+        Check::Category0FreeOscillation => stop::category_0_free_oscillation(),
         Check::FullZeroSpeed => full_impact::full_zero_speed(case),
         Check::FullQuasiStatic => full_impact::full_quasi_static(case),
         Check::FullDtHalving => full_impact::full_dt_halving(case),
