@@ -169,17 +169,16 @@ fn bad_detector_and_category_options_are_one_clear_error() {
 #[test]
 fn the_lumped_model_takes_a_stop_category_for_every_actuator() {
     let sb = Sandbox::new("lumped-category");
-    let run = |c: &str| {
-        impact_json(
-            &sb,
-            &["--model", "lumped", "--stop-category", c],
-        )
-    };
+    let run = |c: &str| impact_json(&sb, &["--model", "lumped", "--stop-category", c]);
     let (c0, c1, c2) = (run("0"), run("1"), run("2"));
     for a in ["electric", "pneumatic", "hybrid"] {
         for (rows, c, after) in [(&c0, 0, "vent"), (&c1, 1, "vent"), (&c2, 2, "track")] {
             let r = row(rows, a);
-            assert_eq!(field(r, "detector"), &Value::from("momentum-observer"), "{a}");
+            assert_eq!(
+                field(r, "detector"),
+                &Value::from("momentum-observer"),
+                "{a}"
+            );
             assert_eq!(field(r, "stop_category"), &Value::from(c), "{a}");
             assert_eq!(field(r, "after_stop"), &Value::from(after), "{a} {c}");
             let td = num(r, "detection_time_s");
