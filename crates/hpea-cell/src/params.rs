@@ -589,4 +589,118 @@ mod tests {
         let e = stop(vec![bad]).validate(&free).unwrap_err().to_string();
         assert!(e.contains("table[0].speed_rad_per_s"), "{e}");
     }
+
+    fn braking(b: BrakingParams) -> StopParams {
+        StopParams {
+            category: 1,
+            reaction_time_s: 0.1,
+            braking: b,
+        }
+    }
+
+    /// The clamped contact's deceleration: as given per joint; `w / (2T)` from a stopping
+    /// time (the constant deceleration that goes `w T`, the farthest any braking within `T`
+    /// can: `w^2 / (2a) = w T`); `w^2 / (2s)` from a stopping distance (exactly `s`); an
+    /// immediate stop for a zero stopping time.
+    #[test]
+    fn the_deceleration_is_the_braking_data_read_conservatively() {
+        let free = vec!["a".to_string(), "j".to_string()];
+        let none = BrakingParams {
+            deceleration_rad_per_s2: None,
+            stopping_time_s: None,
+            table: None,
+        };
+        let per_joint = braking(BrakingParams {
+            deceleration_rad_per_s2: Some(vec![3.0, 7.0]),
+            ..none.clone()
+        });
+        assert_eq!(per_joint.deceleration_rad_per_s2(1, &free, 0.4), 7.0);
+        let time = braking(BrakingParams {
+            stopping_time_s: Some(0.25),
+            ..none.clone()
+        });
+        let (w, t) = (1.2, 0.25);
+        let a = time.deceleration_rad_per_s2(1, &free, -w);
+        assert!((a - w / (2.0 * t)).abs() < 1e-12);
+        assert!((w * w / (2.0 * a) - w * t).abs() < 1e-12, "travels w T");
+        let t_table = table(true);
+        let d_table = table(false);
+        let a_time = braking(BrakingParams {
+            table: Some(vec![
+                StoppingTable {
+                    joint: "a".into(),
+                    ..t_table.clone()
+                },
+                t_table.clone(),
+            ]),
+            ..none.clone()
+        })
+        .deceleration_rad_per_s2(1, &free, 1.0);
+        assert!((a_time - 1.0 / (2.0 * 0.2)).abs() < 1e-12, "{a_time}");
+        let a_dist = braking(BrakingParams {
+            table: Some(vec![
+                StoppingTable {
+                    joint: "a".into(),
+                    ..d_table.clone()
+                },
+                d_table,
+            ]),
+            ..none.clone()
+        })
+        .deceleration_rad_per_s2(1, &free, 1.0);
+        // 0.1 rad at 1 rad/s: w^2 / (2 s) = 5 rad/s^2.
+        assert!((a_dist - 5.0).abs() < 1e-12, "{a_dist}");
+        let zero = braking(BrakingParams {
+            stopping_time_s: Some(0.0),
+            ..none.clone()
+        });
+        assert_eq!(
+            zero.deceleration_rad_per_s2(0, &free, 1.0),
+            IMMEDIATE_STOP_DECELERATION_RAD_PER_S2
+        );
+    }
+
+    /// The robot's stop, and a scenario's `[stop]` that must agree with it.
+    #[test]
+    fn the_impact_stop_is_the_robots_and_a_scenario_stop_must_agree() {
+        let robot = braking(BrakingParams {
+            deceleration_rad_per_s2: None,
+            stopping_time_s: Some(0.25),
+            table: None,
+        });
+        let alone = robot.impact_stop(None, 2.0);
+        assert_eq!(alone.category, Some(hpea_impact::StopCategory::One));
+        assert_eq!(
+            alone.detector(),
+            Some(hpea_impact::Detector::MomentumObserver)
+        );
+        assert_eq!(
+            (alone.reaction_time_s, alone.deceleration_rad_per_s2),
+            (0.1, 2.0)
+        );
+        let mut force = ProtectiveStopParams::force(50.0);
+        force.reaction_time_s = 0.1;
+        assert!(robot.agrees_with(Some(&force)).is_ok());
+        let with = robot.impact_stop(Some(&force), 2.0);
+        assert_eq!(with.detector(), Some(hpea_impact::Detector::Force));
+        assert_eq!(with.category, Some(hpea_impact::StopCategory::One));
+        let mut other = force.clone();
+        other.category = Some(hpea_impact::StopCategory::Zero);
+        let e = robot.agrees_with(Some(&other)).unwrap_err().to_string();
+        assert!(
+            e.contains("stop.category = 0") && e.contains("robot.stop.category = 1"),
+            "{e}"
+        );
+        let mut same = force.clone();
+        same.category = Some(hpea_impact::StopCategory::One);
+        assert!(robot.agrees_with(Some(&same)).is_ok());
+        let mut decel = force.clone();
+        decel.deceleration_rad_per_s2 = 3.0;
+        let e = robot.agrees_with(Some(&decel)).unwrap_err().to_string();
+        assert!(e.contains("stop.deceleration_rad_per_s2"), "{e}");
+        let mut slow = force;
+        slow.reaction_time_s = 0.2;
+        let e = robot.agrees_with(Some(&slow)).unwrap_err().to_string();
+        assert!(e.contains("reaction_time_s"), "{e}");
+    }
 }

@@ -217,12 +217,15 @@ fn a_trajectory_file_replaces_the_motion() {
 /// Bad input: exit status 2, one message naming the field, nothing written.
 #[test]
 fn bad_cells_are_refused_and_nothing_is_written() {
-    let cases: [(&str, String, &[&str]); 6] = [
+    let cases: [(&str, String, &[&str]); 8] = [
         ("unknown", cell("colour = \"red\"\n", ""), &["colour"]),
         ("region", cell("", "[[person.regions]]\nname = \"knee\"\nregion = \"knee\"\nconstrained = false\nshape = \"sphere\"\ncenter_m = [1, 0, 0]\nradius_m = 0.1\n"), &["knee"]),
         ("radius", cell("", "[[person.regions]]\nname = \"x\"\nregion = \"neck\"\nconstrained = false\nshape = \"sphere\"\ncenter_m = [1, 0, 0]\nradius_m = -0.1\n"), &["person.regions[2].radius_m"]),
         ("twice", cell("", "[[person.regions]]\nname = \"hand\"\nregion = \"neck\"\nconstrained = false\nshape = \"sphere\"\ncenter_m = [1, 0, 0]\nradius_m = 0.1\n"), &["person.regions[2].name"]),
         ("reaction", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.2\n"), &["reaction_time_s"]),
+        // The robot has one stop: a [stop] may not state another category or deceleration.
+        ("category", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\ncategory = 2\n"), &["stop.category", "robot.stop.category = 1"]),
+        ("deceleration", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\ndeceleration_rad_per_s2 = 3.0\n"), &["stop.deceleration_rad_per_s2", "robot.stop.braking"]),
         ("urdf", cell("", "").replace("arm.urdf", "missing.urdf"), &["missing.urdf"]),
     ];
     for (name, text, needles) in cases {
@@ -557,6 +560,60 @@ fn a_cover_radius_gives_the_pressure() {
             v["note"].as_str().unwrap().contains("force only"),
             "{}",
             v["note"]
+        );
+    }
+}
+
+/// The clamped contacts react by the robot's stop (issue 14): `[robot.stop]`'s category and
+/// reaction time and, from its stopping time `T = 0.3 s`, the driving joint's deceleration
+/// `w / (2T)` at its 0.8 rad/s; without a `[stop]` the category alone detects with the
+/// momentum observer, with one its detector. Each clamped row states detector, detection
+/// time, category and deceleration; the free (transient) rows have no stop.
+#[test]
+fn clamped_rows_react_by_the_robots_stop() {
+    for (name, robot_category, extra, detector) in [
+        ("robot-stop", "1", "", "momentum-observer"),
+        ("robot-stop-2", "2", "", "momentum-observer"),
+        (
+            "robot-stop-force",
+            "1",
+            "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\n",
+            "force",
+        ),
+    ] {
+        let text = cell("", extra).replace("category = 1", &format!("category = {robot_category}"));
+        let sb = sandbox(name, &text);
+        let v = run(&sb, &["check-trajectory", "cell.toml", "--out", "out"]);
+        let (header, rows) = rows_of(&sb);
+        let col = |c: &str| {
+            header
+                .iter()
+                .position(|h| h == c)
+                .unwrap_or_else(|| panic!("column {c} in {header:?}"))
+        };
+        let clamped: Vec<&Vec<String>> = rows
+            .iter()
+            .filter(|r| r[col("constrained")] == "true" && !r[col("peak_force_n")].is_empty())
+            .collect();
+        assert!(!clamped.is_empty(), "{name}: no simulated clamped row");
+        for r in &clamped {
+            assert_eq!(r[col("detector")], detector, "{name}");
+            assert_eq!(r[col("stop_category")], robot_category, "{name}");
+            let a: f64 = r[col("stop_deceleration_rad_per_s2")].parse().unwrap();
+            assert!((a - 0.8 / 0.6).abs() < 1e-9, "{name}: deceleration {a}");
+            let td: f64 = r[col("detection_time_s")].parse().unwrap();
+            assert!(td >= 0.0 && td < 0.05, "{name}: detected at {td} s");
+        }
+        for r in rows.iter().filter(|r| r[col("constrained")] == "false") {
+            assert_eq!(r[col("detector")], "", "{name}: a free region has no stop");
+            assert_eq!(r[col("stop_category")], "", "{name}");
+        }
+        let stop = &v["stop"]["clamped_contacts"];
+        assert_eq!(stop["detector"], detector, "{name}");
+        assert_eq!(
+            stop["category"].as_u64(),
+            robot_category.parse().ok(),
+            "{name}"
         );
     }
 }
