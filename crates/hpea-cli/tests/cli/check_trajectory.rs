@@ -602,7 +602,7 @@ fn clamped_rows_react_by_the_robots_stop() {
             let a: f64 = r[col("stop_deceleration_rad_per_s2")].parse().unwrap();
             assert!((a - 0.8 / 0.6).abs() < 1e-9, "{name}: deceleration {a}");
             let td: f64 = r[col("detection_time_s")].parse().unwrap();
-            assert!(td >= 0.0 && td < 0.05, "{name}: detected at {td} s");
+            assert!((0.0..0.05).contains(&td), "{name}: detected at {td} s");
         }
         for r in rows.iter().filter(|r| r[col("constrained")] == "false") {
             assert_eq!(r[col("detector")], "", "{name}: a free region has no stop");
