@@ -135,6 +135,59 @@ fn sine(x: f64) -> f64 {
     x.sin()
 }
 
+/// A chamber group's pressure law, eq. 6 (adiabatic, `P' = (k R T mdot - k P V') / V`) or
+/// the polytropic variant (`P' = (R T / V)(alpha_in mdot_in - alpha_out mdot_out) -
+/// alpha P V' / V`; eq. 6 is `alpha_in = alpha_out = alpha = k`), in the form the
+/// forward-Euler step `P(t + dt) = P + dt P'` takes when the terms are regrouped:
+///
+/// `P(t + dt) = P (1 - alpha dt V'/V) + (R T alpha_in dt / V) mdot_in - (R T alpha_out dt / V) mdot_out`.
+///
+/// The same step, rounded differently (a few units in the last place): what depends only on
+/// the volume and its rate (`1/V` and the two factors) is computed off the latency chain
+/// from one pressure to the next, which then holds no division.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChamberLaw {
+    /// `R T alpha_in dt` (eq. 6: `k R T dt`).
+    inflow_pa_m3_per_kg: f64,
+    /// `R T alpha_out dt` (eq. 6: `k R T dt`).
+    outflow_pa_m3_per_kg: f64,
+    /// `alpha dt` (eq. 6: `k dt`).
+    compression_s: f64,
+}
+
+impl ChamberLaw {
+    fn new(air: &crate::params::AirParams, dt_s: f64) -> Self {
+        let rt = air.gas_constant_j_per_kg_k * air.temperature_k;
+        let (alpha_in, alpha_out, alpha) = match air.thermodynamics {
+            Thermodynamics::Adiabatic => {
+                let k = air.heat_capacity_ratio;
+                (k, k, k)
+            }
+            Thermodynamics::Polytropic {
+                alpha_in,
+                alpha_out,
+                alpha,
+            } => (alpha_in, alpha_out, alpha),
+        };
+        ChamberLaw {
+            inflow_pa_m3_per_kg: rt * alpha_in * dt_s,
+            outflow_pa_m3_per_kg: rt * alpha_out * dt_s,
+            compression_s: alpha * dt_s,
+        }
+    }
+
+    /// The pressure one step on, from the pressure `p`, the volume `v`, its rate `v_dot`
+    /// and the mass flows in and out.
+    #[inline(always)]
+    fn euler_step(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
+        let per_volume = 1.0 / v;
+        let kept = 1.0 - self.compression_s * v_dot * per_volume;
+        let gain_in = self.inflow_pa_m3_per_kg * per_volume;
+        let gain_out = self.outflow_pa_m3_per_kg * per_volume;
+        p * kept + (gain_in * m_in - gain_out * m_out)
+    }
+}
+
 /// The simulated HPEA.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -143,9 +196,14 @@ pub struct Plant {
     geometry: hpea_pneumatics::RackAndPinion,
     /// The valves' ISO 6358 law at the air temperature, its constant factors computed once.
     flow: FlowLaw,
+    /// Eq. 6 (or the polytropic variant) as the forward-Euler step uses it, its constant
+    /// factors computed once.
+    chamber: ChamberLaw,
     /// `d_p m_p g` of eq. 10, so that the gravity torque is `gravity_nm * sin(theta)`.
     gravity_nm: f64,
     inertia_kg_m2: f64,
+    /// `dt / I_total`: the step's change of `omega` per newton metre of net torque.
+    dt_per_inertia_s_per_kg_m2: f64,
     limits_rad: (f64, f64),
     filter_gain: f64,
     encoder_step_rad: f64,
@@ -160,6 +218,10 @@ pub struct Plant {
     /// The PWM command of each group's supply valve (CG1, CG2); each exhaust valve is its
     /// complement (commanded open for `1 - u`).
     valves: [PwmValve; 2],
+    /// Explicit switching: the valves' states (CG1 supply and exhaust, CG2 supply and
+    /// exhaust) at the last look-up, and the step-midpoint time before which they hold
+    /// ([`PwmValve::unchanged_before_s`]); `-inf` after a new command.
+    switch_states: ([(bool, bool); 2], f64),
     locked_at_rad: Option<f64>,
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
@@ -225,6 +287,8 @@ impl Plant {
         Ok(Plant {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
+            chamber: ChamberLaw::new(&params.air, dt),
+            dt_per_inertia_s_per_kg_m2: dt / params.total_inertia_kg_m2(),
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
@@ -249,6 +313,7 @@ impl Plant {
             // Before the first command the valves are as `Inputs::default()` says: supply
             // shut, exhaust open (duty 0).
             valves: [PwmValve::new(false, 0.0), PwmValve::new(false, 0.0)],
+            switch_states: ([(false, false); 2], f64::NEG_INFINITY),
             locked_at_rad: None,
             prescribed_omega: None,
             contact: None,
@@ -338,6 +403,7 @@ impl Plant {
         let t = self.state.time_s;
         self.valves[0].start_period(t, self.inputs.duty_cg1);
         self.valves[1].start_period(t, self.inputs.duty_cg2);
+        self.switch_states.1 = f64::NEG_INFINITY;
     }
 
     /// The inputs in force.
@@ -387,24 +453,6 @@ impl Plant {
         }
     }
 
-    /// Pressure derivative of a chamber (eq. 6 or polytropic).
-    #[inline]
-    fn pressure_rate(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
-        let a = &self.p.air;
-        let rt = a.gas_constant_j_per_kg_k * a.temperature_k;
-        match a.thermodynamics {
-            Thermodynamics::Adiabatic => {
-                let k = a.heat_capacity_ratio;
-                (k * rt * (m_in - m_out) - k * p * v_dot) / v
-            }
-            Thermodynamics::Polytropic {
-                alpha_in,
-                alpha_out,
-                alpha,
-            } => (rt * (alpha_in * m_in - alpha_out * m_out) - alpha * p * v_dot) / v,
-        }
-    }
-
     /// One integration step.
     pub fn step(&mut self) {
         let dt = self.p.integration.dt_s;
@@ -416,16 +464,23 @@ impl Plant {
                 closing_delay_s,
             } => {
                 let tm = st.time_s + 0.5 * dt;
-                let per = self.p.valves.pwm_period_s;
-                let o = |i: usize| {
-                    self.valves[i].is_open_with_complement(
-                        tm,
-                        per,
-                        opening_delay_s,
-                        closing_delay_s,
-                    )
-                };
-                (Some(o(0)), Some(o(1)))
+                // Looked up at the switching instants only: the same states as a look-up
+                // at every step (`PwmValve::unchanged_before_s`).
+                if !(tm < self.switch_states.1) {
+                    let per = self.p.valves.pwm_period_s;
+                    let (d_on, d_off) = (opening_delay_s, closing_delay_s);
+                    let [v1, v2] = &self.valves;
+                    self.switch_states = (
+                        [
+                            v1.is_open_with_complement(tm, per, d_on, d_off),
+                            v2.is_open_with_complement(tm, per, d_on, d_off),
+                        ],
+                        v1.unchanged_before_s(tm, per, d_on, d_off)
+                            .min(v2.unchanged_before_s(tm, per, d_on, d_off)),
+                    );
+                }
+                let [o1, o2] = self.switch_states.0;
+                (Some(o1), Some(o2))
             }
         };
         let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
@@ -433,8 +488,10 @@ impl Plant {
         let g = &self.geometry;
         let (v1, v2) = g.volumes_m3(st.theta_rad);
         let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
-        let dp1 = self.pressure_rate(st.p1_pa, v1, swept_rate, in1, out1);
-        let dp2 = self.pressure_rate(st.p2_pa, v2, -swept_rate, in2, out2);
+        let p1 = self.chamber.euler_step(st.p1_pa, v1, swept_rate, in1, out1);
+        let p2 = self
+            .chamber
+            .euler_step(st.p2_pa, v2, -swept_rate, in2, out2);
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
@@ -464,7 +521,7 @@ impl Plant {
             } else {
                 -m.negative_kinetic_friction_nm
             } + m.viscous_friction_nm_s_per_rad * w;
-            omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+            omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
             // Crossing zero speed within a step: stop there; the stick test of the next step
             // decides whether the joint breaks away in the other direction.
             if omega * w < 0.0 {
@@ -481,7 +538,7 @@ impl Plant {
                 omega = 0.0;
             } else {
                 tau_f = breakaway * net.signum();
-                omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+                omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
             }
         }
         let mut theta = st.theta_rad + omega * dt;
@@ -495,8 +552,6 @@ impl Plant {
             omega = omega.min(0.0);
         }
 
-        let p1 = st.p1_pa + dp1 * dt;
-        let p2 = st.p2_pa + dp2 * dt;
         let g = self.filter_gain;
         self.filtered.0 += g * (st.p1_pa - self.filtered.0);
         self.filtered.1 += g * (st.p2_pa - self.filtered.1);

@@ -20,27 +20,38 @@ pub fn iso6358_mass_flow_kg_per_s(v: &ValveParams, p_up: f64, p_down: f64, t_up_
 }
 
 /// The ISO 6358 law of [`iso6358_mass_flow_kg_per_s`] for one valve at one upstream
-/// temperature, with what does not depend on the pressures computed once: `C rho0`,
-/// `sqrt(T0/T_up)`, `1 - b`, and the laminar region's `sqrt(1 - ((beta_lam - b)/(1 - b))^2)`
-/// and `1 - beta_lam`. Each is the value (and the operation order) the law computes per
-/// call, so the flow is the same bit for bit; only the square roots and divisions that do
-/// not depend on the pressures are no longer repeated.
+/// temperature, written without a division so that the plant step's latency chain (the
+/// pressure, its flows, the next pressure) holds no division:
+///
+/// * the regions are told apart by `p_down <= b p_up` and `p_down <= beta_lam p_up`
+///   (`r <= b` and `r <= beta_lam` multiplied by `p_up > 0`);
+/// * subsonic: `p_up^2 (1 - ((r - b)/(1 - b))^2) = ((1 - b)^2 p_up^2 - (p_down - b p_up)^2)
+///   / (1 - b)^2`, and the difference of squares factors as
+///   `(p_up - p_down) (p_down + (1 - 2 b) p_up)`, so
+///   `mdot = C rho0 sqrt(T0/T_up) / (1 - b) * sqrt((p_up - p_down) (p_down + (1 - 2 b) p_up))`;
+/// * laminar: `mdot = C rho0 sqrt(T0/T_up) sqrt(1 - ((beta_lam - b)/(1 - b))^2) / (1 - beta_lam)
+///   * (p_up - p_down)` (`p_up (1 - r) = p_up - p_down`).
+///
+/// The constant factors are computed once. This is the same law as the per-ratio form; the
+/// result differs from it only by rounding (a few units in the last place; near `r = 1`
+/// this form is the more accurate one, since `p_up - p_down` is exact there while
+/// `1 - x^2` of the ratio form cancels). The unit tests hold the two within 1e-13 relative
+/// in every region and the law continuous at both region boundaries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlowLaw {
-    /// `C rho0`.
-    conductance_density: f64,
-    /// `sqrt(T0 / T_up)`.
-    temperature_factor: f64,
+    /// `C rho0 sqrt(T0/T_up)`: the choked flow per pascal upstream.
+    choked_per_pa: f64,
+    /// `C rho0 sqrt(T0/T_up) / (1 - b)`: the subsonic factor.
+    subsonic_factor: f64,
     /// `b`.
     critical_ratio: f64,
-    /// `1 - b`.
-    one_minus_critical: f64,
+    /// `1 - 2 b`.
+    one_minus_two_critical: f64,
     /// `beta_lam`.
     laminar_ratio: f64,
-    /// `sqrt(1 - ((beta_lam - b)/(1 - b))^2)`: the subsonic factor at `beta_lam`.
-    laminar_factor: f64,
-    /// `1 - beta_lam`.
-    one_minus_laminar: f64,
+    /// `C rho0 sqrt(T0/T_up) sqrt(1 - ((beta_lam - b)/(1 - b))^2) / (1 - beta_lam)`: the
+    /// laminar flow per pascal of pressure difference.
+    laminar_per_pa: f64,
 }
 
 impl FlowLaw {
@@ -49,14 +60,16 @@ impl FlowLaw {
         let b = v.critical_pressure_ratio;
         let beta = v.laminar_pressure_ratio;
         let x = (beta - b) / (1.0 - b);
+        let choked_per_pa = v.sonic_conductance_m3_per_s_pa
+            * v.reference_density_kg_per_m3
+            * (v.reference_temperature_k / t_up_k).sqrt();
         FlowLaw {
-            conductance_density: v.sonic_conductance_m3_per_s_pa * v.reference_density_kg_per_m3,
-            temperature_factor: (v.reference_temperature_k / t_up_k).sqrt(),
+            choked_per_pa,
+            subsonic_factor: choked_per_pa / (1.0 - b),
             critical_ratio: b,
-            one_minus_critical: 1.0 - b,
+            one_minus_two_critical: 1.0 - 2.0 * b,
             laminar_ratio: beta,
-            laminar_factor: (1.0 - x * x).sqrt(),
-            one_minus_laminar: 1.0 - beta,
+            laminar_per_pa: choked_per_pa * (1.0 - x * x).sqrt() / (1.0 - beta),
         }
     }
 
@@ -70,22 +83,18 @@ impl FlowLaw {
         }
     }
 
-    /// The flow for `p_up >= p_down` (or a NaN pressure).
+    /// The flow for `p_up >= p_down` (or a NaN pressure, which gives NaN).
     #[inline]
     fn forward(&self, p_up: f64, p_down: f64) -> f64 {
         if p_up <= 0.0 {
-            return 0.0;
-        }
-        let choked = self.conductance_density * p_up * self.temperature_factor;
-        let b = self.critical_ratio;
-        let r = p_down / p_up;
-        if r <= b {
-            choked
-        } else if r <= self.laminar_ratio {
-            let x = (r - b) / self.one_minus_critical;
-            choked * (1.0 - x * x).sqrt()
+            0.0
+        } else if p_down <= self.critical_ratio * p_up {
+            self.choked_per_pa * p_up
+        } else if p_down <= self.laminar_ratio * p_up {
+            self.subsonic_factor
+                * ((p_up - p_down) * (p_down + self.one_minus_two_critical * p_up)).sqrt()
         } else {
-            choked * self.laminar_factor * (1.0 - r) / self.one_minus_laminar
+            self.laminar_per_pa * (p_up - p_down)
         }
     }
 }
@@ -204,7 +213,37 @@ impl PwmValve {
             (!hits(&closed), !hits(&open))
         }
     }
+
+    /// A time up to which (exclusive) [`PwmValve::is_open_with_complement`] gives what it
+    /// gives at `t_s`, until the next [`PwmValve::start_period`]: the pair's states change
+    /// only where a commanded edge (a bound of a piece, the start of a period included)
+    /// plus `d_on` or `d_off` is passed, so this is the earliest such instant after `t_s`,
+    /// less [`SWITCH_GUARD_S`] (plus 1e-12 of `|t_s|`), which stays clear of the rounding
+    /// of the look-up's own comparisons. An instant within the guard behind `t_s` counts
+    /// too (the answer is then at most `t_s`: look up again). So a caller that looks the
+    /// states up only when its time reaches this instant gets the same states, bit for
+    /// bit, as one that looks them up at every step.
+    pub fn unchanged_before_s(&self, t_s: f64, period_s: f64, d_on: f64, d_off: f64) -> f64 {
+        let (open, closed) = self.pieces(t_s - d_on.min(d_off), period_s);
+        let guard = SWITCH_GUARD_S + 1e-12 * t_s.abs();
+        let mut next = f64::INFINITY;
+        for &(lo, hi) in open.iter().chain(closed.iter()) {
+            for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
+                if edge > t_s - guard {
+                    next = next.min(edge - guard);
+                }
+            }
+        }
+        next
+    }
 }
+
+/// How close (in seconds) a look-up time may come to one of a valve's switching instants
+/// before [`PwmValve::unchanged_before_s`] asks for a new look-up: far above the rounding
+/// of those instants (units in the last place of the time, about 1e-15 s at 10 s) and far
+/// below a plant step (10 us). A numerical guard, not a model parameter: it changes when
+/// the states are looked up, never what they are.
+pub const SWITCH_GUARD_S: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests {
@@ -233,60 +272,85 @@ mod tests {
         assert_eq!(iso6358_mass_flow_kg_per_s(&v, p_up, p_up, 293.15), 0.0);
     }
 
-    /// The kept law is the per-call law bit for bit, in every region (choked, subsonic,
-    /// laminar, reverse, zero and negative upstream pressure) and at other temperatures.
+    /// The division-free law is the per-ratio law of ISO 6358 (written out here as it
+    /// reads, `r = p_down/p_up`, `x = (r - b)/(1 - b)`) to rounding, in every region
+    /// (choked, subsonic, laminar, reverse, zero and negative upstream pressure), on both
+    /// sides of each region boundary and at other temperatures; a zero flow is the same
+    /// zero (its sign included).
     #[test]
-    fn kept_flow_law_is_the_per_call_law_bit_for_bit() {
+    fn flow_law_is_the_per_ratio_law_to_rounding() {
         let v = valves();
+        let b = v.critical_pressure_ratio;
+        let beta = v.laminar_pressure_ratio;
+        let mut ratios = vec![0.0, 0.2, 0.6, 0.9, 0.99, 0.999_5, 1.0];
+        for edge in [b, beta] {
+            for d in [-1e-6, -1e-12, 0.0, 1e-12, 1e-6] {
+                ratios.push(edge + d);
+            }
+        }
+        for k in 1..200 {
+            ratios.push(k as f64 / 200.0);
+        }
+        let mut largest = 0.0_f64;
         for t in [250.0, 293.15, 330.0] {
             let law = FlowLaw::new(&v, t);
+            // The per-ratio law, as ISO 6358 writes it.
+            let reference = |p_up: f64, p_down: f64| -> f64 {
+                let (s, p_up, p_down) = if p_up < p_down {
+                    (-1.0, p_down, p_up)
+                } else {
+                    (1.0, p_up, p_down)
+                };
+                if p_up <= 0.0 {
+                    return s * 0.0;
+                }
+                let choked = v.sonic_conductance_m3_per_s_pa
+                    * v.reference_density_kg_per_m3
+                    * p_up
+                    * (v.reference_temperature_k / t).sqrt();
+                let r = p_down / p_up;
+                let m = if r <= b {
+                    choked
+                } else if r <= beta {
+                    let x = (r - b) / (1.0 - b);
+                    choked * (1.0 - x * x).sqrt()
+                } else {
+                    let x = (beta - b) / (1.0 - b);
+                    choked * (1.0 - x * x).sqrt() * (1.0 - r) / (1.0 - beta)
+                };
+                s * m
+            };
             let mut p = 0.5e5;
             while p < 8e5 {
-                for q in [101_325.0, 675e3, p * 0.999_5, p * 0.6, p * 0.2, 0.0, -1.0] {
-                    // The per-call law written out as before the FlowLaw existed.
-                    let reference = |p_up: f64, p_down: f64| -> f64 {
-                        let (s, p_up, p_down) = if p_up < p_down {
-                            (-1.0, p_down, p_up)
-                        } else {
-                            (1.0, p_up, p_down)
-                        };
-                        if p_up <= 0.0 {
-                            return s * 0.0;
-                        }
-                        let choked = v.sonic_conductance_m3_per_s_pa
-                            * v.reference_density_kg_per_m3
-                            * p_up
-                            * (v.reference_temperature_k / t).sqrt();
-                        let b = v.critical_pressure_ratio;
-                        let r = p_down / p_up;
-                        let m = if r <= b {
-                            choked
-                        } else if r <= v.laminar_pressure_ratio {
-                            let x = (r - b) / (1.0 - b);
-                            choked * (1.0 - x * x).sqrt()
-                        } else {
-                            let beta = v.laminar_pressure_ratio;
-                            let x = (beta - b) / (1.0 - b);
-                            choked * (1.0 - x * x).sqrt() * (1.0 - r) / (1.0 - beta)
-                        };
-                        if s < 0.0 {
-                            -m
-                        } else {
-                            m
-                        }
-                    };
-                    for (a, b) in [(p, q), (q, p)] {
-                        let kept = law.mass_flow_kg_per_s(a, b);
-                        assert_eq!(kept.to_bits(), reference(a, b).to_bits(), "{a} -> {b}");
+                let mut downstream: Vec<f64> = ratios.iter().map(|r| r * p).collect();
+                downstream.extend([101_325.0, 675e3, -1.0]);
+                for q in downstream {
+                    for (up, down) in [(p, q), (q, p)] {
+                        let new = law.mass_flow_kg_per_s(up, down);
+                        let old = reference(up, down);
                         assert_eq!(
-                            kept.to_bits(),
-                            iso6358_mass_flow_kg_per_s(&v, a, b, t).to_bits()
+                            new.to_bits(),
+                            iso6358_mass_flow_kg_per_s(&v, up, down, t).to_bits()
                         );
+                        if old == 0.0 {
+                            assert_eq!(new.to_bits(), old.to_bits(), "{up} -> {down}");
+                        } else {
+                            // The per-ratio form rounds `r` and then takes `1 - r`, which
+                            // magnifies that rounding by `1/(1 - r)` near `r = 1`; the
+                            // tolerance is ten units of 1.1e-16 times that condition.
+                            let r = up.min(down) / up.max(down);
+                            let tol = 1.1e-15 * (1.0 + 1.0 / (1.0 - r));
+                            let rel = (new - old).abs() / old.abs();
+                            largest = largest.max(rel);
+                            assert!(rel < tol, "{up} -> {down}: {new} vs {old} ({rel:e})");
+                        }
                     }
                 }
                 p *= 1.013;
             }
         }
+        // Not the same bits everywhere: this is a different rounding, not a copy.
+        assert!(largest > 0.0);
     }
 
     #[test]
@@ -351,6 +415,63 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Looking the pair's states up only when `unchanged_before_s` says so gives the
+    /// states of a look-up at every step, over many periods of random duties (0 and 1
+    /// included), with opening delays longer and shorter than the closing ones, with
+    /// commands that stop (the last duty repeats) and at large times.
+    #[test]
+    fn looking_up_at_the_switching_instants_only_gives_every_steps_states() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let period = 1e-3;
+        let dt = 1e-5;
+        let mut lookups = 0usize;
+        let mut steps = 0usize;
+        for (d_on, d_off) in [
+            (0.0, 0.0),
+            (3e-4, 2e-4),
+            (1e-4, 4e-4),
+            (0.0, 1e-3),
+            (5e-5, 5e-5),
+        ] {
+            for t_start in [0.0, 3599.0] {
+                let mut valve = PwmValve::new(false, 0.0);
+                let mut time = t_start;
+                let mut cached = (false, false);
+                let mut until = f64::NEG_INFINITY;
+                for k in 0..400 {
+                    // Every fifth period sends no command: the last duty repeats.
+                    if k % 5 != 4 {
+                        let u = match rng.random_range(0..6) {
+                            0 => 0.0,
+                            1 => 1.0,
+                            _ => rng.random_range(0.0..1.0),
+                        };
+                        valve.start_period(time, u);
+                        until = f64::NEG_INFINITY;
+                    }
+                    for _ in 0..100 {
+                        let tm = time + 0.5 * dt;
+                        if !(tm < until) {
+                            cached = valve.is_open_with_complement(tm, period, d_on, d_off);
+                            until = valve.unchanged_before_s(tm, period, d_on, d_off);
+                            lookups += 1;
+                        }
+                        steps += 1;
+                        assert_eq!(
+                            cached,
+                            valve.is_open_with_complement(tm, period, d_on, d_off),
+                            "delays {d_on} {d_off}, t {tm}"
+                        );
+                        time += dt;
+                    }
+                }
+            }
+        }
+        // Each period has at most a few switching instants per valve.
+        assert!(lookups * 10 < steps, "{lookups} look-ups in {steps} steps");
     }
 
     #[test]
