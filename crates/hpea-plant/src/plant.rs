@@ -115,16 +115,72 @@ pub struct Outputs {
     pub contact_force_n: f64,
 }
 
-/// `sin(theta)` for the gravity torque `gravity_nm * sin(theta)` of eq. 10. Without a
-/// payload (`gravity_nm` zero) the product is a zero whose sign is the sign of `sin(theta)`,
-/// which for `|theta| < pi` is the sign of `theta` (signed zeros included): `theta` itself
-/// then gives the same product bit for bit, without evaluating the sine.
-#[inline]
-fn gravity_sine(gravity_nm: f64, theta_rad: f64) -> f64 {
-    if gravity_nm == 0.0 && theta_rad.abs() < std::f64::consts::PI {
-        theta_rad
-    } else {
-        sine(theta_rad)
+/// `sin(theta)` for the gravity torque `gravity_nm * sin(theta)` of eq. 10, evaluated near
+/// an anchor angle `theta_a` whose sine and cosine are kept (the library's, computed when
+/// the anchor is set): with `d = theta - theta_a`,
+///
+/// `sin(theta) = sin(theta_a) cos(d) + cos(theta_a) sin(d)
+///             = sin(theta_a) + cos(theta_a) d - sin(theta_a) (1 - cos d) - cos(theta_a) (d - sin d)`,
+///
+/// with `1 - cos d` and `d - sin d` by their Taylor series to `d^6` and `d^7`: for
+/// `|d| <= ANCHOR_SPAN_RAD` (1/64 rad) the first terms left out, `d^8/8!` and `d^9/9!`,
+/// are below 1e-19, far below the rounding of the result (a few units in the last place,
+/// against the library's one; the unit test holds it within 4e-16 of `sin`). An angle
+/// farther than that from the anchor becomes the new anchor (its sine is then the
+/// library's exactly); a moving arm re-anchors every 1/64 rad (every few hundred steps).
+/// The point is the latency: the step's chain from one angle to the next then holds a few
+/// multiplications instead of a library call.
+///
+/// Without a payload (`gravity_nm` zero) the product is a zero whose sign is the sign of
+/// `sin(theta)`, which for `|theta| < pi` is the sign of `theta` (signed zeros included):
+/// `theta` itself then gives the same product bit for bit, without evaluating the sine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GravitySine {
+    /// `theta_a`.
+    anchor_rad: f64,
+    /// `sin(theta_a)`.
+    sin_anchor: f64,
+    /// `cos(theta_a)`.
+    cos_anchor: f64,
+}
+
+/// How far from its anchor [`GravitySine`] evaluates the sine by the series.
+const ANCHOR_SPAN_RAD: f64 = 1.0 / 64.0;
+
+impl GravitySine {
+    fn new(theta_rad: f64) -> Self {
+        GravitySine {
+            anchor_rad: theta_rad,
+            sin_anchor: sine(theta_rad),
+            cos_anchor: cosine(theta_rad),
+        }
+    }
+
+    /// The factor that multiplies `gravity_nm` in eq. 10.
+    #[inline(always)]
+    fn factor(&mut self, gravity_nm: f64, theta_rad: f64) -> f64 {
+        if gravity_nm == 0.0 && theta_rad.abs() < std::f64::consts::PI {
+            theta_rad
+        } else {
+            self.sin(theta_rad)
+        }
+    }
+
+    /// `sin(theta_rad)`, re-anchoring when `theta_rad` is too far from the anchor (or NaN).
+    #[inline(always)]
+    fn sin(&mut self, theta_rad: f64) -> f64 {
+        let d = theta_rad - self.anchor_rad;
+        if !(d.abs() <= ANCHOR_SPAN_RAD) {
+            *self = GravitySine::new(theta_rad);
+            return self.sin_anchor;
+        }
+        let u = d * d;
+        let u2 = u * u;
+        // 1 - cos d = d^2/2 - d^4/24 + d^6/720, d - sin d = d^3/6 - d^5/120 + d^7/5040.
+        let one_minus_cos = u * 0.5 - u2 * (1.0 / 24.0 - u * (1.0 / 720.0));
+        let d_minus_sin = (d * u) * ((1.0 / 6.0 - u * (1.0 / 120.0)) + u2 * (1.0 / 5040.0));
+        let (s, c) = (self.sin_anchor, self.cos_anchor);
+        s + (c * d - (s * one_minus_cos + c * d_minus_sin))
     }
 }
 
@@ -133,6 +189,12 @@ fn gravity_sine(gravity_nm: f64, theta_rad: f64) -> f64 {
 #[inline(never)]
 fn sine(x: f64) -> f64 {
     x.sin()
+}
+
+/// `cos(x)`, not inlined for the same reason as [`sine`].
+#[inline(never)]
+fn cosine(x: f64) -> f64 {
+    x.cos()
 }
 
 /// A chamber group's pressure law, eq. 6 (adiabatic, `P' = (k R T mdot - k P V') / V`) or
@@ -201,9 +263,13 @@ pub struct Plant {
     chamber: ChamberLaw,
     /// `d_p m_p g` of eq. 10, so that the gravity torque is `gravity_nm * sin(theta)`.
     gravity_nm: f64,
+    /// The sine of eq. 10 near the last anchor angle.
+    gravity_sine: GravitySine,
     inertia_kg_m2: f64,
     /// `dt / I_total`: the step's change of `omega` per newton metre of net torque.
     dt_per_inertia_s_per_kg_m2: f64,
+    /// `d_p m_p g dt / I_total`: the step's change of `omega` per unit of `sin(theta)`.
+    gravity_dt_per_inertia_rad_per_s: f64,
     limits_rad: (f64, f64),
     filter_gain: f64,
     encoder_step_rad: f64,
@@ -289,9 +355,14 @@ impl Plant {
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
             chamber: ChamberLaw::new(&params.air, dt),
             dt_per_inertia_s_per_kg_m2: dt / params.total_inertia_kg_m2(),
+            gravity_dt_per_inertia_rad_per_s: params.mechanics.payload_distance_m
+                * params.mechanics.payload_mass_kg
+                * GRAVITY_M_PER_S2
+                * (dt / params.total_inertia_kg_m2()),
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
+            gravity_sine: GravitySine::new(theta0_rad),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
             filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
@@ -497,7 +568,8 @@ impl Plant {
         let m = &self.p.mechanics;
         let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
         let tau_m = self.motor_torque_nm;
-        let tau_g = self.gravity_nm * gravity_sine(self.gravity_nm, st.theta_rad);
+        let sin_theta = self.gravity_sine.factor(self.gravity_nm, st.theta_rad);
+        let tau_g = self.gravity_nm * sin_theta;
         let contact_force = self.contact.map_or(0.0, |c| {
             c.model.force_n(
                 c.distance_m * (st.theta_rad - c.surface_angle_rad),
@@ -505,7 +577,10 @@ impl Plant {
             )
         });
         let tau_contact = -contact_force * self.contact.map_or(0.0, |c| c.distance_m);
-        let net = tau_m + tau_p - tau_g + tau_contact;
+        // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
+        // another order).
+        let rest = tau_m + tau_p + tau_contact;
+        let net = rest - tau_g;
         let w = st.omega_rad_per_s;
         let mut omega;
         let tau_f;
@@ -521,7 +596,10 @@ impl Plant {
             } else {
                 -m.negative_kinetic_friction_nm
             } + m.viscous_friction_nm_s_per_rad * w;
-            omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
+            // `w + (net - tau_f) dt / I` with the gravity term taken out of the bracket, so
+            // that the sine is followed by one product and one difference only.
+            omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
+                - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
             // Crossing zero speed within a step: stop there; the stick test of the next step
             // decides whether the joint breaks away in the other direction.
             if omega * w < 0.0 {
@@ -621,11 +699,11 @@ impl Plant {
 
 #[cfg(test)]
 mod tests {
-    use super::gravity_sine;
+    use super::{GravitySine, ANCHOR_SPAN_RAD};
 
     /// Without a payload the shortcut gives the gravity torque of `0 * sin(theta)` bit for
     /// bit (its sign included) over the whole range it is used in; with a payload, and
-    /// beyond `|theta| < pi`, it is the sine.
+    /// beyond `|theta| < pi`, it is the sine (to rounding, the series near the anchor).
     #[test]
     fn gravity_shortcut_is_the_sine_product_bit_for_bit() {
         // The doubles next to pi: the largest the shortcut takes, and pi itself (not taken).
@@ -642,11 +720,42 @@ mod tests {
             f64::INFINITY,
         ]);
         for g in [0.0, -0.0, 6.867, -2.5] {
+            let mut sine = GravitySine::new(0.3);
             for &th in &thetas {
-                let fast = g * gravity_sine(g, th);
-                let sine = g * th.sin();
-                assert_eq!(fast.to_bits(), sine.to_bits(), "g {g}, theta {th}");
+                let fast = g * sine.factor(g, th);
+                let exact = g * th.sin();
+                if g == 0.0 || !th.is_finite() {
+                    assert_eq!(fast.to_bits(), exact.to_bits(), "g {g}, theta {th}");
+                } else {
+                    assert!((fast - exact).abs() <= 4e-16 * g.abs(), "g {g}, theta {th}");
+                }
             }
         }
+    }
+
+    /// The series about the anchor is the sine to within 4e-16 (a few units in the last
+    /// place of a value up to 1) over the whole span, on both sides, at anchors across
+    /// several turns; at the anchor itself it is the library's sine bit for bit.
+    #[test]
+    fn sine_near_the_anchor_is_the_sine_to_rounding() {
+        let mut largest = 0.0_f64;
+        for k in -400..=400 {
+            let anchor = k as f64 * 0.0173;
+            for j in -1000..=1000 {
+                let mut s = GravitySine::new(anchor);
+                let th = anchor + ANCHOR_SPAN_RAD * j as f64 / 1000.0;
+                let err = (s.sin(th) - th.sin()).abs();
+                largest = largest.max(err);
+                assert!(err <= 4e-16, "anchor {anchor}, theta {th}: {err:e}");
+                assert_eq!(s.anchor_rad, anchor, "within the span: no new anchor");
+            }
+            let mut s = GravitySine::new(anchor);
+            assert_eq!(s.sin(anchor).to_bits(), anchor.sin().to_bits());
+            // Beyond the span: a new anchor, the library's sine.
+            let far = anchor + 1.5 * ANCHOR_SPAN_RAD;
+            assert_eq!(s.sin(far).to_bits(), far.sin().to_bits());
+            assert_eq!(s.anchor_rad, far);
+        }
+        assert!(largest > 0.0);
     }
 }
