@@ -540,15 +540,9 @@ impl Plant {
                 if !(tm < self.switch_states.1) {
                     let per = self.p.valves.pwm_period_s;
                     let (d_on, d_off) = (opening_delay_s, closing_delay_s);
-                    let [v1, v2] = &self.valves;
-                    self.switch_states = (
-                        [
-                            v1.is_open_with_complement(tm, per, d_on, d_off),
-                            v2.is_open_with_complement(tm, per, d_on, d_off),
-                        ],
-                        v1.unchanged_before_s(tm, per, d_on, d_off)
-                            .min(v2.unchanged_before_s(tm, per, d_on, d_off)),
-                    );
+                    let (o1, until1) = self.valves[0].states_until(tm, per, d_on, d_off);
+                    let (o2, until2) = self.valves[1].states_until(tm, per, d_on, d_off);
+                    self.switch_states = ([o1, o2], until1.min(until2));
                 }
                 let [o1, o2] = self.switch_states.0;
                 (Some(o1), Some(o2))

@@ -199,19 +199,7 @@ impl PwmValve {
         d_on: f64,
         d_off: f64,
     ) -> (bool, bool) {
-        let (a, b, any) = if d_on <= d_off {
-            (t_s - d_off, t_s - d_on, true)
-        } else {
-            (t_s - d_on, t_s - d_off, false)
-        };
-        // The complement's open pieces are this valve's closed ones, and the other way round.
-        let (open, closed) = self.pieces(b, period_s);
-        let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
-        if any {
-            (hits(&open), hits(&closed))
-        } else {
-            (!hits(&closed), !hits(&open))
-        }
+        self.states_until(t_s, period_s, d_on, d_off).0
     }
 
     /// A time up to which (exclusive) [`PwmValve::is_open_with_complement`] gives what it
@@ -224,7 +212,31 @@ impl PwmValve {
     /// states up only when its time reaches this instant gets the same states, bit for
     /// bit, as one that looks them up at every step.
     pub fn unchanged_before_s(&self, t_s: f64, period_s: f64, d_on: f64, d_off: f64) -> f64 {
-        let (open, closed) = self.pieces(t_s - d_on.min(d_off), period_s);
+        self.states_until(t_s, period_s, d_on, d_off).1
+    }
+
+    /// [`PwmValve::is_open_with_complement`] and [`PwmValve::unchanged_before_s`] from one
+    /// look-up of the command's pieces.
+    pub fn states_until(
+        &self,
+        t_s: f64,
+        period_s: f64,
+        d_on: f64,
+        d_off: f64,
+    ) -> ((bool, bool), f64) {
+        let (a, b, any) = if d_on <= d_off {
+            (t_s - d_off, t_s - d_on, true)
+        } else {
+            (t_s - d_on, t_s - d_off, false)
+        };
+        // The complement's open pieces are this valve's closed ones, and the other way round.
+        let (open, closed) = self.pieces(b, period_s);
+        let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
+        let states = if any {
+            (hits(&open), hits(&closed))
+        } else {
+            (!hits(&closed), !hits(&open))
+        };
         let guard = SWITCH_GUARD_S + 1e-12 * t_s.abs();
         let mut next = f64::INFINITY;
         for &(lo, hi) in open.iter().chain(closed.iter()) {
@@ -234,7 +246,7 @@ impl PwmValve {
                 }
             }
         }
-        next
+        (states, next)
     }
 }
 
