@@ -170,7 +170,7 @@ impl GravitySine {
     #[inline(always)]
     fn sin(&mut self, theta_rad: f64) -> f64 {
         let d = theta_rad - self.anchor_rad;
-        if !(d.abs() <= ANCHOR_SPAN_RAD) {
+        if d.abs() > ANCHOR_SPAN_RAD || d.is_nan() {
             *self = GravitySine::new(theta_rad);
             return self.sin_anchor;
         }
@@ -537,7 +537,7 @@ impl Plant {
                 let tm = st.time_s + 0.5 * dt;
                 // Looked up at the switching instants only: the same states as a look-up
                 // at every step (`PwmValve::unchanged_before_s`).
-                if !(tm < self.switch_states.1) {
+                if tm >= self.switch_states.1 || tm.is_nan() {
                     let per = self.p.valves.pwm_period_s;
                     let (d_on, d_off) = (opening_delay_s, closing_delay_s);
                     let (o1, until1) = self.valves[0].states_until(tm, per, d_on, d_off);

@@ -466,7 +466,7 @@ mod tests {
                     }
                     for _ in 0..100 {
                         let tm = time + 0.5 * dt;
-                        if !(tm < until) {
+                        if tm >= until {
                             cached = valve.is_open_with_complement(tm, period, d_on, d_off);
                             until = valve.unchanged_before_s(tm, period, d_on, d_off);
                             lookups += 1;
