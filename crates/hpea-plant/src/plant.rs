@@ -115,16 +115,72 @@ pub struct Outputs {
     pub contact_force_n: f64,
 }
 
-/// `sin(theta)` for the gravity torque `gravity_nm * sin(theta)` of eq. 10. Without a
-/// payload (`gravity_nm` zero) the product is a zero whose sign is the sign of `sin(theta)`,
-/// which for `|theta| < pi` is the sign of `theta` (signed zeros included): `theta` itself
-/// then gives the same product bit for bit, without evaluating the sine.
-#[inline]
-fn gravity_sine(gravity_nm: f64, theta_rad: f64) -> f64 {
-    if gravity_nm == 0.0 && theta_rad.abs() < std::f64::consts::PI {
-        theta_rad
-    } else {
-        sine(theta_rad)
+/// `sin(theta)` for the gravity torque `gravity_nm * sin(theta)` of eq. 10, evaluated near
+/// an anchor angle `theta_a` whose sine and cosine are kept (the library's, computed when
+/// the anchor is set): with `d = theta - theta_a`,
+///
+/// `sin(theta) = sin(theta_a) cos(d) + cos(theta_a) sin(d)
+///             = sin(theta_a) + cos(theta_a) d - sin(theta_a) (1 - cos d) - cos(theta_a) (d - sin d)`,
+///
+/// with `1 - cos d` and `d - sin d` by their Taylor series to `d^6` and `d^7`: for
+/// `|d| <= ANCHOR_SPAN_RAD` (1/64 rad) the first terms left out, `d^8/8!` and `d^9/9!`,
+/// are below 1e-19, far below the rounding of the result (a few units in the last place,
+/// against the library's one; the unit test holds it within 4e-16 of `sin`). An angle
+/// farther than that from the anchor becomes the new anchor (its sine is then the
+/// library's exactly); a moving arm re-anchors every 1/64 rad (every few hundred steps).
+/// The point is the latency: the step's chain from one angle to the next then holds a few
+/// multiplications instead of a library call.
+///
+/// Without a payload (`gravity_nm` zero) the product is a zero whose sign is the sign of
+/// `sin(theta)`, which for `|theta| < pi` is the sign of `theta` (signed zeros included):
+/// `theta` itself then gives the same product bit for bit, without evaluating the sine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GravitySine {
+    /// `theta_a`.
+    anchor_rad: f64,
+    /// `sin(theta_a)`.
+    sin_anchor: f64,
+    /// `cos(theta_a)`.
+    cos_anchor: f64,
+}
+
+/// How far from its anchor [`GravitySine`] evaluates the sine by the series.
+const ANCHOR_SPAN_RAD: f64 = 1.0 / 64.0;
+
+impl GravitySine {
+    fn new(theta_rad: f64) -> Self {
+        GravitySine {
+            anchor_rad: theta_rad,
+            sin_anchor: sine(theta_rad),
+            cos_anchor: cosine(theta_rad),
+        }
+    }
+
+    /// The factor that multiplies `gravity_nm` in eq. 10.
+    #[inline(always)]
+    fn factor(&mut self, gravity_nm: f64, theta_rad: f64) -> f64 {
+        if gravity_nm == 0.0 && theta_rad.abs() < std::f64::consts::PI {
+            theta_rad
+        } else {
+            self.sin(theta_rad)
+        }
+    }
+
+    /// `sin(theta_rad)`, re-anchoring when `theta_rad` is too far from the anchor (or NaN).
+    #[inline(always)]
+    fn sin(&mut self, theta_rad: f64) -> f64 {
+        let d = theta_rad - self.anchor_rad;
+        if d.abs() > ANCHOR_SPAN_RAD || d.is_nan() {
+            *self = GravitySine::new(theta_rad);
+            return self.sin_anchor;
+        }
+        let u = d * d;
+        let u2 = u * u;
+        // 1 - cos d = d^2/2 - d^4/24 + d^6/720, d - sin d = d^3/6 - d^5/120 + d^7/5040.
+        let one_minus_cos = u * 0.5 - u2 * (1.0 / 24.0 - u * (1.0 / 720.0));
+        let d_minus_sin = (d * u) * ((1.0 / 6.0 - u * (1.0 / 120.0)) + u2 * (1.0 / 5040.0));
+        let (s, c) = (self.sin_anchor, self.cos_anchor);
+        s + (c * d - (s * one_minus_cos + c * d_minus_sin))
     }
 }
 
@@ -135,6 +191,65 @@ fn sine(x: f64) -> f64 {
     x.sin()
 }
 
+/// `cos(x)`, not inlined for the same reason as [`sine`].
+#[inline(never)]
+fn cosine(x: f64) -> f64 {
+    x.cos()
+}
+
+/// A chamber group's pressure law, eq. 6 (adiabatic, `P' = (k R T mdot - k P V') / V`) or
+/// the polytropic variant (`P' = (R T / V)(alpha_in mdot_in - alpha_out mdot_out) -
+/// alpha P V' / V`; eq. 6 is `alpha_in = alpha_out = alpha = k`), in the form the
+/// forward-Euler step `P(t + dt) = P + dt P'` takes when the terms are regrouped:
+///
+/// `P(t + dt) = P (1 - alpha dt V'/V) + (R T alpha_in dt / V) mdot_in - (R T alpha_out dt / V) mdot_out`.
+///
+/// The same step, rounded differently (a few units in the last place): what depends only on
+/// the volume and its rate (`1/V` and the two factors) is computed off the latency chain
+/// from one pressure to the next, which then holds no division.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChamberLaw {
+    /// `R T alpha_in dt` (eq. 6: `k R T dt`).
+    inflow_pa_m3_per_kg: f64,
+    /// `R T alpha_out dt` (eq. 6: `k R T dt`).
+    outflow_pa_m3_per_kg: f64,
+    /// `alpha dt` (eq. 6: `k dt`).
+    compression_s: f64,
+}
+
+impl ChamberLaw {
+    fn new(air: &crate::params::AirParams, dt_s: f64) -> Self {
+        let rt = air.gas_constant_j_per_kg_k * air.temperature_k;
+        let (alpha_in, alpha_out, alpha) = match air.thermodynamics {
+            Thermodynamics::Adiabatic => {
+                let k = air.heat_capacity_ratio;
+                (k, k, k)
+            }
+            Thermodynamics::Polytropic {
+                alpha_in,
+                alpha_out,
+                alpha,
+            } => (alpha_in, alpha_out, alpha),
+        };
+        ChamberLaw {
+            inflow_pa_m3_per_kg: rt * alpha_in * dt_s,
+            outflow_pa_m3_per_kg: rt * alpha_out * dt_s,
+            compression_s: alpha * dt_s,
+        }
+    }
+
+    /// The pressure one step on, from the pressure `p`, the volume `v`, its rate `v_dot`
+    /// and the mass flows in and out.
+    #[inline(always)]
+    fn euler_step(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
+        let per_volume = 1.0 / v;
+        let kept = 1.0 - self.compression_s * v_dot * per_volume;
+        let gain_in = self.inflow_pa_m3_per_kg * per_volume;
+        let gain_out = self.outflow_pa_m3_per_kg * per_volume;
+        p * kept + (gain_in * m_in - gain_out * m_out)
+    }
+}
+
 /// The simulated HPEA.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -143,9 +258,18 @@ pub struct Plant {
     geometry: hpea_pneumatics::RackAndPinion,
     /// The valves' ISO 6358 law at the air temperature, its constant factors computed once.
     flow: FlowLaw,
+    /// Eq. 6 (or the polytropic variant) as the forward-Euler step uses it, its constant
+    /// factors computed once.
+    chamber: ChamberLaw,
     /// `d_p m_p g` of eq. 10, so that the gravity torque is `gravity_nm * sin(theta)`.
     gravity_nm: f64,
+    /// The sine of eq. 10 near the last anchor angle.
+    gravity_sine: GravitySine,
     inertia_kg_m2: f64,
+    /// `dt / I_total`: the step's change of `omega` per newton metre of net torque.
+    dt_per_inertia_s_per_kg_m2: f64,
+    /// `d_p m_p g dt / I_total`: the step's change of `omega` per unit of `sin(theta)`.
+    gravity_dt_per_inertia_rad_per_s: f64,
     limits_rad: (f64, f64),
     filter_gain: f64,
     encoder_step_rad: f64,
@@ -160,6 +284,10 @@ pub struct Plant {
     /// The PWM command of each group's supply valve (CG1, CG2); each exhaust valve is its
     /// complement (commanded open for `1 - u`).
     valves: [PwmValve; 2],
+    /// Explicit switching: the valves' states (CG1 supply and exhaust, CG2 supply and
+    /// exhaust) at the last look-up, and the step-midpoint time before which they hold
+    /// ([`PwmValve::unchanged_before_s`]); `-inf` after a new command.
+    switch_states: ([(bool, bool); 2], f64),
     locked_at_rad: Option<f64>,
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
@@ -225,9 +353,16 @@ impl Plant {
         Ok(Plant {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
+            chamber: ChamberLaw::new(&params.air, dt),
+            dt_per_inertia_s_per_kg_m2: dt / params.total_inertia_kg_m2(),
+            gravity_dt_per_inertia_rad_per_s: params.mechanics.payload_distance_m
+                * params.mechanics.payload_mass_kg
+                * GRAVITY_M_PER_S2
+                * (dt / params.total_inertia_kg_m2()),
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
+            gravity_sine: GravitySine::new(theta0_rad),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
             filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
@@ -249,6 +384,7 @@ impl Plant {
             // Before the first command the valves are as `Inputs::default()` says: supply
             // shut, exhaust open (duty 0).
             valves: [PwmValve::new(false, 0.0), PwmValve::new(false, 0.0)],
+            switch_states: ([(false, false); 2], f64::NEG_INFINITY),
             locked_at_rad: None,
             prescribed_omega: None,
             contact: None,
@@ -338,6 +474,7 @@ impl Plant {
         let t = self.state.time_s;
         self.valves[0].start_period(t, self.inputs.duty_cg1);
         self.valves[1].start_period(t, self.inputs.duty_cg2);
+        self.switch_states.1 = f64::NEG_INFINITY;
     }
 
     /// The inputs in force.
@@ -387,24 +524,6 @@ impl Plant {
         }
     }
 
-    /// Pressure derivative of a chamber (eq. 6 or polytropic).
-    #[inline]
-    fn pressure_rate(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
-        let a = &self.p.air;
-        let rt = a.gas_constant_j_per_kg_k * a.temperature_k;
-        match a.thermodynamics {
-            Thermodynamics::Adiabatic => {
-                let k = a.heat_capacity_ratio;
-                (k * rt * (m_in - m_out) - k * p * v_dot) / v
-            }
-            Thermodynamics::Polytropic {
-                alpha_in,
-                alpha_out,
-                alpha,
-            } => (rt * (alpha_in * m_in - alpha_out * m_out) - alpha * p * v_dot) / v,
-        }
-    }
-
     /// One integration step.
     pub fn step(&mut self) {
         let dt = self.p.integration.dt_s;
@@ -416,16 +535,17 @@ impl Plant {
                 closing_delay_s,
             } => {
                 let tm = st.time_s + 0.5 * dt;
-                let per = self.p.valves.pwm_period_s;
-                let o = |i: usize| {
-                    self.valves[i].is_open_with_complement(
-                        tm,
-                        per,
-                        opening_delay_s,
-                        closing_delay_s,
-                    )
-                };
-                (Some(o(0)), Some(o(1)))
+                // Looked up at the switching instants only: the same states as a look-up
+                // at every step (`PwmValve::unchanged_before_s`).
+                if tm >= self.switch_states.1 || tm.is_nan() {
+                    let per = self.p.valves.pwm_period_s;
+                    let (d_on, d_off) = (opening_delay_s, closing_delay_s);
+                    let (o1, until1) = self.valves[0].states_until(tm, per, d_on, d_off);
+                    let (o2, until2) = self.valves[1].states_until(tm, per, d_on, d_off);
+                    self.switch_states = ([o1, o2], until1.min(until2));
+                }
+                let [o1, o2] = self.switch_states.0;
+                (Some(o1), Some(o2))
             }
         };
         let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
@@ -433,14 +553,17 @@ impl Plant {
         let g = &self.geometry;
         let (v1, v2) = g.volumes_m3(st.theta_rad);
         let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
-        let dp1 = self.pressure_rate(st.p1_pa, v1, swept_rate, in1, out1);
-        let dp2 = self.pressure_rate(st.p2_pa, v2, -swept_rate, in2, out2);
+        let p1 = self.chamber.euler_step(st.p1_pa, v1, swept_rate, in1, out1);
+        let p2 = self
+            .chamber
+            .euler_step(st.p2_pa, v2, -swept_rate, in2, out2);
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
         let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
         let tau_m = self.motor_torque_nm;
-        let tau_g = self.gravity_nm * gravity_sine(self.gravity_nm, st.theta_rad);
+        let sin_theta = self.gravity_sine.factor(self.gravity_nm, st.theta_rad);
+        let tau_g = self.gravity_nm * sin_theta;
         let contact_force = self.contact.map_or(0.0, |c| {
             c.model.force_n(
                 c.distance_m * (st.theta_rad - c.surface_angle_rad),
@@ -448,7 +571,10 @@ impl Plant {
             )
         });
         let tau_contact = -contact_force * self.contact.map_or(0.0, |c| c.distance_m);
-        let net = tau_m + tau_p - tau_g + tau_contact;
+        // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
+        // another order).
+        let rest = tau_m + tau_p + tau_contact;
+        let net = rest - tau_g;
         let w = st.omega_rad_per_s;
         let mut omega;
         let tau_f;
@@ -464,7 +590,10 @@ impl Plant {
             } else {
                 -m.negative_kinetic_friction_nm
             } + m.viscous_friction_nm_s_per_rad * w;
-            omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+            // `w + (net - tau_f) dt / I` with the gravity term taken out of the bracket, so
+            // that the sine is followed by one product and one difference only.
+            omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
+                - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
             // Crossing zero speed within a step: stop there; the stick test of the next step
             // decides whether the joint breaks away in the other direction.
             if omega * w < 0.0 {
@@ -481,7 +610,7 @@ impl Plant {
                 omega = 0.0;
             } else {
                 tau_f = breakaway * net.signum();
-                omega = w + (net - tau_f) / self.inertia_kg_m2 * dt;
+                omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
             }
         }
         let mut theta = st.theta_rad + omega * dt;
@@ -495,8 +624,6 @@ impl Plant {
             omega = omega.min(0.0);
         }
 
-        let p1 = st.p1_pa + dp1 * dt;
-        let p2 = st.p2_pa + dp2 * dt;
         let g = self.filter_gain;
         self.filtered.0 += g * (st.p1_pa - self.filtered.0);
         self.filtered.1 += g * (st.p2_pa - self.filtered.1);
@@ -566,11 +693,11 @@ impl Plant {
 
 #[cfg(test)]
 mod tests {
-    use super::gravity_sine;
+    use super::{GravitySine, ANCHOR_SPAN_RAD};
 
     /// Without a payload the shortcut gives the gravity torque of `0 * sin(theta)` bit for
     /// bit (its sign included) over the whole range it is used in; with a payload, and
-    /// beyond `|theta| < pi`, it is the sine.
+    /// beyond `|theta| < pi`, it is the sine (to rounding, the series near the anchor).
     #[test]
     fn gravity_shortcut_is_the_sine_product_bit_for_bit() {
         // The doubles next to pi: the largest the shortcut takes, and pi itself (not taken).
@@ -587,11 +714,42 @@ mod tests {
             f64::INFINITY,
         ]);
         for g in [0.0, -0.0, 6.867, -2.5] {
+            let mut sine = GravitySine::new(0.3);
             for &th in &thetas {
-                let fast = g * gravity_sine(g, th);
-                let sine = g * th.sin();
-                assert_eq!(fast.to_bits(), sine.to_bits(), "g {g}, theta {th}");
+                let fast = g * sine.factor(g, th);
+                let exact = g * th.sin();
+                if g == 0.0 || !th.is_finite() {
+                    assert_eq!(fast.to_bits(), exact.to_bits(), "g {g}, theta {th}");
+                } else {
+                    assert!((fast - exact).abs() <= 4e-16 * g.abs(), "g {g}, theta {th}");
+                }
             }
         }
+    }
+
+    /// The series about the anchor is the sine to within 4e-16 (a few units in the last
+    /// place of a value up to 1) over the whole span, on both sides, at anchors across
+    /// several turns; at the anchor itself it is the library's sine bit for bit.
+    #[test]
+    fn sine_near_the_anchor_is_the_sine_to_rounding() {
+        let mut largest = 0.0_f64;
+        for k in -400..=400 {
+            let anchor = k as f64 * 0.0173;
+            for j in -1000..=1000 {
+                let mut s = GravitySine::new(anchor);
+                let th = anchor + ANCHOR_SPAN_RAD * j as f64 / 1000.0;
+                let err = (s.sin(th) - th.sin()).abs();
+                largest = largest.max(err);
+                assert!(err <= 4e-16, "anchor {anchor}, theta {th}: {err:e}");
+                assert_eq!(s.anchor_rad, anchor, "within the span: no new anchor");
+            }
+            let mut s = GravitySine::new(anchor);
+            assert_eq!(s.sin(anchor).to_bits(), anchor.sin().to_bits());
+            // Beyond the span: a new anchor, the library's sine.
+            let far = anchor + 1.5 * ANCHOR_SPAN_RAD;
+            assert_eq!(s.sin(far).to_bits(), far.sin().to_bits());
+            assert_eq!(s.anchor_rad, far);
+        }
+        assert!(largest > 0.0);
     }
 }
