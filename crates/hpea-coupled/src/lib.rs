@@ -498,6 +498,89 @@ impl ApproachContext<'_> {
     }
 }
 
+/// One controller sample as the full model's settling test saw it.
+#[derive(Debug, Clone, Copy)]
+struct HoldSample {
+    /// The drive could not push harder (set point fixed, drive off or locked, or the demand
+    /// saturated in the pushing direction).
+    drive_fixed: bool,
+    /// The arm's speed at the contact point.
+    speed_m_per_s: f64,
+    /// The least and largest contact force over the sample's plant steps.
+    min_force_n: f64,
+    max_force_n: f64,
+    /// The force band at the sample (`SettlingParams::band_n` of the peak so far).
+    band_n: f64,
+}
+
+/// Why a full-model run did not settle, from the last hold time (`hold_s`) of the
+/// observation: which part of the band-and-hold test failed, with the numbers, and, with
+/// pressure-sensor noise, that the noise keeps the drive moving. The test itself is not
+/// changed by this: it only says what it saw.
+fn unsettled_why(
+    watch: &[HoldSample],
+    cfg: &hpea_impact::SettlingParams,
+    period_s: f64,
+    pressure_noise_pa: f64,
+) -> String {
+    let n = ((cfg.hold_s / period_s).round() as usize).clamp(1, watch.len().max(1));
+    let Some(last) = watch.get(watch.len().saturating_sub(n)..) else {
+        return "nothing was observed".into();
+    };
+    if last.is_empty() {
+        return "nothing was observed".into();
+    }
+    let fixed = last.iter().filter(|w| w.drive_fixed).count();
+    let (lo, hi) = last
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), w| {
+            (a.min(w.min_force_n), b.max(w.max_force_n))
+        });
+    let fastest = last.iter().map(|w| w.speed_m_per_s).fold(0.0, f64::max);
+    let band = last.last().map_or(cfg.force_band_n, |w| w.band_n);
+    let hold = cfg.hold_s;
+    let mut parts = Vec::new();
+    if fixed < last.len() {
+        parts.push(format!(
+            "the drive could still push harder at {} of the {} samples (the set point moved with the demand below its limits)",
+            last.len() - fixed,
+            last.len()
+        ));
+    }
+    if hi - lo > band {
+        parts.push(format!(
+            "the force ranged {lo:.2}-{hi:.2} N, by {:.2} N, more than the {band:.2} N band (simulation.settling.force_band_n, force_band_fraction)",
+            hi - lo
+        ));
+    }
+    if fastest > cfg.velocity_band_m_per_s {
+        parts.push(format!(
+            "the arm moved at up to {:.2} mm/s, above the {:.2} mm/s band (simulation.settling.velocity_band_m_per_s)",
+            1e3 * fastest,
+            1e3 * cfg.velocity_band_m_per_s
+        ));
+    }
+    if parts.is_empty() {
+        parts.push(format!(
+            "the force ranged {lo:.2}-{hi:.2} N with the drive fixed, but no hold of {hold} s in a row stayed within the {band:.2} N band"
+        ));
+    }
+    let mut text = format!(
+        "over the last {hold} s (simulation.settling.hold_s) {}",
+        parts.join("; ")
+    );
+    if pressure_noise_pa > 0.0 && fixed == last.len() {
+        text.push_str(&format!(
+            "; the drive was saturated throughout, so what moved it is the pressure-sensor noise ({pressure_noise_pa:.0} Pa, 1 sigma) that the pressure loop follows"
+        ));
+    } else if pressure_noise_pa > 0.0 {
+        text.push_str(&format!(
+            "; the pressure sensors are noisy ({pressure_noise_pa:.0} Pa, 1 sigma)"
+        ));
+    }
+    text
+}
+
 impl PreparedImpact {
     /// Measured speed of the contact point at onset.
     pub fn measured_speed_m_per_s(&self) -> f64 {
@@ -529,10 +612,19 @@ impl PreparedImpact {
         // torque) while the set point moves on into the contact, so that the demand can only
         // grow. A force that is still creeping up under a moving, unsaturated set point is
         // never settled, however slowly it rises.
+        //
+        // "Saturated" is the controller's own limit: the desired pressures are clamped to the
+        // supply and atmospheric pressures of the controller's model and the motor torque to
+        // its model's peak (`controller.model`, the nominal machine), which differ from the
+        // plant's true values when the model does not match the plant (the Monte Carlo's
+        // drawn supply pressure). Compared with the true supply instead, a demand clamped at
+        // a nominal supply below the true one never counted as saturated, and such runs never
+        // settled.
         let cfg = &sim.settling;
-        let supply = plant.params().air.supply();
+        let model = ctrl.params().model.applied_to(plant.params());
+        let supply = model.air.supply();
         let pressure_tol_pa = 1e-9 * supply.supply_pressure_pa;
-        let motor_peak_nm = plant.params().motor.peak_torque_nm;
+        let motor_peak_nm = model.motor.peak_torque_nm;
         let motor_enabled = ctrl.params().motor_enabled;
         let pushes_forward = self.approach.omega0_rad_per_s > 0.0;
         let mut drive_fixed = false;
@@ -540,6 +632,9 @@ impl PreparedImpact {
         let (mut run_min, mut run_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut settled_at: Option<f64> = None;
         let mut unbounded: Option<String> = None;
+        // Per sample while not settled: what the settling test saw (the reason of a run
+        // that does not settle names the part of the test that failed).
+        let mut watch: Vec<HoldSample> = Vec::new();
         let d_i = self.contact.distance_m;
         let theta_c = self.impact_angle_rad;
         let stop = p.stop.as_ref();
@@ -594,6 +689,13 @@ impl PreparedImpact {
                     break;
                 }
                 let band = cfg.band_n(peak);
+                watch.push(HoldSample {
+                    drive_fixed,
+                    speed_m_per_s: v.abs(),
+                    min_force_n: f_now,
+                    max_force_n: f_now,
+                    band_n: band,
+                });
                 let at_rest = drive_fixed && v.abs() <= cfg.velocity_band_m_per_s;
                 let holds = at_rest && run_max - run_min <= band;
                 match candidate {
@@ -741,6 +843,12 @@ impl PreparedImpact {
                 }
                 run_min = run_min.min(f);
                 run_max = run_max.max(f);
+                if settled_at.is_none() {
+                    if let Some(w) = watch.last_mut() {
+                        w.min_force_n = w.min_force_n.min(f);
+                        w.max_force_n = w.max_force_n.max(f);
+                    }
+                }
                 if x > 0.0 {
                     if !in_contact {
                         in_contact = true;
@@ -804,7 +912,13 @@ impl PreparedImpact {
             } else {
                 Some(unbounded.unwrap_or_else(|| match sim.observation {
                     Observation::Settled => format!(
-                        "the contact had not settled after {observed_s:.3} s (simulation.settling.max_observation_s): the force or the motion was still changing, or the set point still moved with the drive below its limits"
+                        "the contact had not settled after {observed_s:.3} s (simulation.settling.max_observation_s): {}",
+                        unsettled_why(
+                            &watch,
+                            cfg,
+                            period,
+                            plant.params().sensors.pressure_noise_pa
+                        )
                     ),
                     Observation::Window => format!(
                         "observed for a fixed window of {observed_s:.3} s (simulation.observation = \"window\"), and the contact had not settled by its end"

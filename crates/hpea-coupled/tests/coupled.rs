@@ -206,6 +206,59 @@ fn full_model_slow_approach_settled_peak_is_not_exceeded_later() {
     }
 }
 
+/// A plant whose true supply pressure is 3 % above the controller's model (the Monte
+/// Carlo's draw, `controller.model.supply_pressure_pa` nominal): the demand saturates at the
+/// model's supply, so the run settles as the nominal one does, and its settled peak is not
+/// exceeded over a 10 s look; a 3 % lower true supply settles as before.
+///
+/// Catches: the saturation test taken against the plant's true supply instead of the
+/// controller's clamp (such runs never settled: 8 of the 20 samples of the Monte Carlo in
+/// validation/README.md, every one with a drawn supply above the nominal), and a saturation
+/// test loosened so far that a force still rising after "settled" passes.
+#[test]
+fn full_model_settles_when_the_true_supply_differs_from_the_controllers_model() {
+    let (nominal, valves) = setup();
+    for a in [Actuator::Pneumatic, Actuator::Hybrid] {
+        for factor in [1.03, 0.97] {
+            let mut plant = nominal.clone();
+            plant.air.supply_pressure_pa *= factor;
+            let mut ctrl = ControllerParams::default();
+            ctrl.model.supply_pressure_pa = Some(nominal.air.supply_pressure_pa);
+            let run = |p: &ImpactParams| {
+                simulate_full(
+                    p,
+                    &plant,
+                    &ctrl,
+                    &FullImpactParams::default(),
+                    valves,
+                    a,
+                    RunOptions::default(),
+                )
+                .unwrap_or_else(|e| panic!("{a} x{factor}: {e}"))
+                .result
+            };
+            let p = ImpactParams::paper();
+            let r = run(&p);
+            assert!(
+                r.settled,
+                "{a}, true supply x{factor}: not settled: {:?}",
+                r.settling.reason
+            );
+            let mut w = p.clone();
+            w.simulation.observation = Observation::Window;
+            w.simulation.window_s = 10.0;
+            let long = run(&w);
+            let band = p.simulation.settling.band_n(r.peak_force_n);
+            assert!(
+                long.peak_force_n <= r.peak_force_n + band,
+                "{a} x{factor}: settled with peak {} N, but the force reached {} N within 10 s",
+                r.peak_force_n,
+                long.peak_force_n
+            );
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 

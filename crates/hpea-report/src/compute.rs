@@ -4,8 +4,7 @@
 use std::path::Path;
 
 use hpea_coupled::robustness::{
-    monte_carlo, nominal_draw, run_sample, SampleResult, Spread, DEFAULT_SAMPLES, DEFAULT_SEED,
-    MAX_SAMPLES,
+    monte_carlo, nominal_draw, run_sample, SampleResult, DEFAULT_SAMPLES, DEFAULT_SEED, MAX_SAMPLES,
 };
 use hpea_impact::Actuator;
 use hpea_impact::{
@@ -44,6 +43,7 @@ pub fn parameter_hash(scenario: &Scenario) -> Result<String, ReportError> {
         person,
         base_dir: _,
         report,
+        robustness,
     } = scenario;
     let hpea_scenario::HpeaParams {
         plant,
@@ -73,6 +73,9 @@ pub fn parameter_hash(scenario: &Scenario) -> Result<String, ReportError> {
         robot: &'a Option<hpea_scenario::cell::RobotSection>,
         #[serde(skip_serializing_if = "Option::is_none")]
         person: &'a Option<hpea_cell::PersonParams>,
+        // Absent without `[robustness]`, as for `[robot]`.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        robustness: &'a Option<hpea_coupled::robustness::Spread>,
     }
     let r = Resolved {
         scenario: meta,
@@ -89,6 +92,7 @@ pub fn parameter_hash(scenario: &Scenario) -> Result<String, ReportError> {
         report,
         robot,
         person,
+        robustness,
     };
     let text = serde_json::to_string(&r).map_err(|e| ReportError::Internal(e.to_string()))?;
     let digest = Sha256::digest(text.as_bytes());
@@ -297,7 +301,7 @@ pub fn robustness(
     let input = |e: &dyn std::fmt::Display| ReportError::Input(e.to_string());
     let samples = scenario.report.samples.unwrap_or(DEFAULT_SAMPLES);
     let seed = scenario.report.seed.unwrap_or(DEFAULT_SEED);
-    let spread = Spread::default();
+    let spread = scenario.spread();
     let mut parts = Vec::new();
     for &a in &actuators {
         progress(&format!(
@@ -335,17 +339,7 @@ pub fn robustness(
         samples,
         seed,
         trajectory: robustness::DEFAULT_TRAJECTORY.name().to_string(),
-        spread: format!(
-            "the plant's true values drawn uniform in [1 - f, 1 + f] of the nominal ones: friction f = {}, arm inertia {}, payload {}, valve conductance {}, critical pressure ratio {}, dead volumes {}, supply pressure {}; pressure-sensor noise uniform in [0, {} Pa]; the controller's model and the valve models stay nominal",
-            spread.friction,
-            spread.inertia,
-            spread.payload,
-            spread.valve_conductance,
-            spread.critical_pressure_ratio,
-            spread.dead_volume,
-            spread.supply_pressure,
-            spread.max_pressure_noise_pa
-        ),
+        spread: spread.describe_for_report(),
         rule: "samples ranked by their peak force, a sample whose peak is not known (INCONCLUSIVE or ERROR) above every known one; the percentile's peak is the sample's at the nearest rank ceil(P/100 N); the verdict is the worst of the samples at or below that rank and of every sample whose peak is not known (a partial Monte Carlo is never a PASS); each sample checked as every run is (Scenario::assess)".to_string(),
         verdict,
         actuators: parts,

@@ -463,6 +463,7 @@ struct ScenarioFile {
     robot: Option<cell::RobotSection>,
     person: Option<hpea_cell::PersonParams>,
     report: ReportSection,
+    robustness: Option<hpea_coupled::robustness::Spread>,
 }
 
 /// A loaded scenario: descriptive fields, the check to apply and the parameters.
@@ -492,6 +493,10 @@ pub struct Scenario {
     pub base_dir: std::path::PathBuf,
     /// What the report adds.
     pub report: ReportSection,
+    /// The machine's spread for the Monte Carlo (`[robustness]`: each parameter's spread
+    /// and distribution, [`hpea_coupled::robustness::Spread`]); `None`: the built-in
+    /// spreads ([`Scenario::spread`]).
+    pub robustness: Option<hpea_coupled::robustness::Spread>,
 }
 
 /// The ISO/TS 15066 verdict on one simulated impact.
@@ -536,6 +541,7 @@ impl Scenario {
             person: None,
             base_dir: std::path::PathBuf::from("."),
             report: ReportSection::default(),
+            robustness: None,
         }
     }
 
@@ -599,6 +605,7 @@ impl Scenario {
             person: file.person,
             base_dir: base_dir.to_path_buf(),
             report: file.report,
+            robustness: file.robustness,
         };
         if scenario.person.is_some() && scenario.robot.is_none() {
             return Err(ScenarioError::InvalidHpea {
@@ -625,6 +632,12 @@ impl Scenario {
                     ),
                 });
             }
+        }
+        if let Some(spread) = &scenario.robustness {
+            spread.validate().map_err(|e| ScenarioError::InvalidHpea {
+                origin: origin.to_string(),
+                message: format!("[robustness] {e}"),
+            })?;
         }
         if let Some(n) = scenario.report.samples {
             if !(1..=hpea_coupled::robustness::MAX_SAMPLES).contains(&n) {
@@ -678,6 +691,12 @@ impl Scenario {
         }
         let base_dir = path.parent().unwrap_or(Path::new("."));
         Self::from_toml_str_in(&text, &name, base_dir)
+    }
+
+    /// The spread the Monte Carlo draws (`hpea robustness`, `[report] percentile`): the
+    /// `[robustness]` section, or the built-in spreads without one.
+    pub fn spread(&self) -> hpea_coupled::robustness::Spread {
+        self.robustness.clone().unwrap_or_default()
     }
 
     /// Checks every value (after any command-line overrides) and returns the parameters.
@@ -779,6 +798,58 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_robustness_section_round_trips_and_rejects_bad_values_with_the_field() {
+        use hpea_coupled::robustness::{Distribution, Spread};
+        let s = Scenario::paper();
+        assert_eq!(s.robustness, None);
+        assert_eq!(s.spread(), Spread::default());
+        let text = "[robustness]\nfriction = 0.1\nmax_pressure_noise_pa = 0\ndistribution = \"truncated-normal\"\ntruncated_normal_sigmas = 2\n[robustness.distributions]\npayload = \"uniform\"\n";
+        let s = Scenario::from_toml_str(text, "<test>").unwrap();
+        let spread = s.spread();
+        assert_eq!(spread.friction, 0.1);
+        assert_eq!(
+            spread.inertia,
+            Spread::default().inertia,
+            "unset keeps the default"
+        );
+        assert_eq!(spread.max_pressure_noise_pa, 0.0);
+        assert_eq!(spread.distribution, Distribution::TruncatedNormal);
+        assert_eq!(spread.distributions.payload, Some(Distribution::Uniform));
+        // Written back as TOML and read again: the same spread.
+        let back = format!(
+            "[robustness]\n{}",
+            toml::to_string(&spread)
+                .unwrap()
+                .replace("[distributions]", "[robustness.distributions]")
+        );
+        let again = Scenario::from_toml_str(&back, "<test>").unwrap();
+        assert_eq!(again.spread(), spread, "{back}");
+        for (bad, needle) in [
+            ("[robustness]\nfriction = 1.5\n", "robustness.friction"),
+            (
+                "[robustness]\nsupply_pressure = -0.1\n",
+                "robustness.supply_pressure",
+            ),
+            (
+                "[robustness]\nmax_pressure_noise_pa = 2e5\n",
+                "robustness.max_pressure_noise_pa",
+            ),
+            (
+                "[robustness]\ntruncated_normal_sigmas = 9\n",
+                "robustness.truncated_normal_sigmas",
+            ),
+            ("[robustness]\nfricton = 0.1\n", "fricton"),
+            ("[robustness]\ndistribution = \"normal\"\n", "distribution"),
+            ("[robustness.distributions]\nnoise = \"uniform\"\n", "noise"),
+        ] {
+            let e = Scenario::from_toml_str(bad, "<test>")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{bad}: {e}");
+        }
+    }
 
     #[test]
     fn empty_file_is_the_paper() {

@@ -19,7 +19,8 @@ use crate::Failure;
 #[derive(Args)]
 pub struct RobustnessArgs {
     /// Scenario file (TOML): [plant], [controller], [identification], [full], the impact
-    /// and the check; `[report] percentile` sets the verdict's percentile.
+    /// and the check; `[robustness]` states each parameter's spread and distribution;
+    /// `[report] percentile` sets the verdict's percentile.
     scenario: Option<PathBuf>,
     /// Number of samples [default: the scenario's `[report] samples`, else 20].
     #[arg(long)]
@@ -91,7 +92,7 @@ pub fn robustness(args: &RobustnessArgs) -> Result<(), Failure> {
             args.out.display()
         )));
     }
-    let spread = Spread::default();
+    let spread = scenario.spread();
     spread.validate().map_err(Failure::input)?;
     let samples = args
         .samples
@@ -122,11 +123,12 @@ pub fn robustness(args: &RobustnessArgs) -> Result<(), Failure> {
         .iter()
         .map(|r| sample_verdict(&scenario, r))
         .collect();
-    write_outputs(args, seed, &results, &verdicts, p, actuator)
+    write_outputs(args, &spread, seed, &results, &verdicts, p, actuator)
 }
 
 fn write_outputs(
     args: &RobustnessArgs,
+    spread: &Spread,
     seed: u64,
     results: &[SampleResult],
     verdicts: &[Outcome],
@@ -141,17 +143,30 @@ fn write_outputs(
     };
     std::fs::create_dir_all(&args.out).map_err(|e| io("", &e))?;
     let mut csv = String::from(
-        "sample,friction,inertia,payload,valve_conductance,critical_pressure_ratio,dead_volume,supply_pressure,pressure_noise_pa,tracking_rmse_deg,peak_force_n,settled,verdict,error\n",
+        "sample,friction,inertia,payload,valve_conductance,critical_pressure_ratio,dead_volume,supply_pressure,pressure_noise_pa,tracking_rmse_deg,peak_force_n,settled,verdict,error,detector,detection_time_s,stop_category,vent_time_s,settled_by,settling_reason\n",
     );
     let mut rmse = Vec::new();
     let mut peaks = Vec::new();
     let mut ranked = Vec::new();
+    let (mut detections, mut vents) = (Vec::new(), Vec::new());
+    let mut unsettled: Vec<(String, u64)> = Vec::new();
+    let text = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    let quoted = |s: &str| format!("\"{}\"", s.replace('"', "'"));
     for (r, v) in results.iter().zip(verdicts) {
         let d = &r.draw;
-        let peak = r.impact.as_ref().map(|i| i.peak_force_n);
+        let imp = r.impact.as_ref();
+        let peak = imp.map(|i| i.peak_force_n);
+        let settling = imp.map(|i| &i.settling);
+        let reason = settling.and_then(|s| s.reason.clone()).unwrap_or_default();
+        if imp.is_some_and(|i| !i.settled) {
+            match unsettled.iter_mut().find(|(t, _)| *t == reason) {
+                Some((_, n)) => *n += 1,
+                None => unsettled.push((reason.clone(), 1)),
+            }
+        }
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             d.index,
             d.friction,
             d.inertia,
@@ -165,8 +180,19 @@ fn write_outputs(
             peak.map_or(String::new(), |x| x.to_string()),
             r.impact.as_ref().is_some_and(|i| i.settled),
             v,
-            r.error.as_deref().unwrap_or("").replace('"', "'")
+            quoted(r.error.as_deref().unwrap_or("")),
+            imp.and_then(|i| i.detector).map_or("", |d| d.name()),
+            text(imp.and_then(|i| i.detection_time_s)),
+            imp.and_then(|i| i.stop_category)
+                .map_or(String::new(), |c| u8::from(c).to_string()),
+            text(r.vent_time_s),
+            settling
+                .and_then(|s| s.settled_by)
+                .map_or(String::new(), settled_by_name),
+            quoted(&reason),
         );
+        detections.extend(imp.and_then(|i| i.detection_time_s));
+        vents.extend(r.vent_time_s);
         if let Some(x) = r.tracking_rmse_deg {
             rmse.push(x);
         }
@@ -187,13 +213,15 @@ fn write_outputs(
     let at = verdict_at_percentile(&ranked, p)
         .ok_or_else(|| Failure::output("no samples to take a percentile of"))?;
     let failed = results.iter().filter(|r| r.error.is_some()).count();
+    // Every sample runs the scenario's one protective stop.
+    let first_impact = results.iter().find_map(|r| r.impact.as_ref());
     let summary = serde_json::json!({
         "samples": results.len(),
         "seed": seed,
         "actuator": actuator.name(),
         "trajectory": args.trajectory,
-        "spread": Spread::default(),
-        "distributions": "every factor uniform in [1 - f, 1 + f]; sensor noise uniform in [0, max_pressure_noise_pa]; controller model and valve models nominal",
+        "spread": spread,
+        "distributions": spread.describe(),
         "tracking_rmse_deg": pct(&rmse),
         "peak_force_n": pct(&peaks),
         "failed_samples": failed,
@@ -201,6 +229,15 @@ fn write_outputs(
         "verdict": at.verdict,
         "verdict_peak_force_n": at.peak_force_n,
         "verdict_note": at.note,
+        "detector": first_impact.and_then(|i| i.detector).map(|d| d.name()),
+        "stop_category": first_impact.and_then(|i| i.stop_category).map(u8::from),
+        "detection_time_s": pct(&detections),
+        "vent_time_s": pct(&vents),
+        "unsettled_samples": unsettled.iter().map(|(_, n)| n).sum::<u64>(),
+        "unsettled_reasons": unsettled
+            .iter()
+            .map(|(reason, n)| serde_json::json!({ "samples": n, "reason": reason }))
+            .collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| io("summary.json", &e))?;
     std::fs::write(args.out.join("summary.json"), text + "\n")
@@ -254,4 +291,13 @@ fn write_outputs(
         args.out.display()
     );
     Ok(())
+}
+
+/// The name of a settling test as in report.json (`energy-bound`, `stationary`,
+/// `separated`).
+fn settled_by_name(s: hpea_impact::SettledBy) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
