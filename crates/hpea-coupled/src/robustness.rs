@@ -734,4 +734,54 @@ mod tests {
             assert!(e.contains(field), "{e}");
         }
     }
+
+    /// Without a `[robustness]` section every output is what it was before the section
+    /// existed: the draws are the old formula bit for bit and the texts the old texts.
+    #[test]
+    fn the_built_in_spread_draws_and_states_what_it_did_before_the_section() {
+        let spread = Spread::default();
+        for i in 0..50 {
+            let mut rng = ChaCha8Rng::seed_from_u64(15066);
+            rng.set_stream(i);
+            let mut old = |f: f64| 1.0 + f * (2.0 * rng.random::<f64>() - 1.0);
+            let want = [
+                old(0.3),
+                old(0.2),
+                old(0.2),
+                old(0.2),
+                old(0.2),
+                old(0.2),
+                old(0.05),
+            ];
+            let noise = 1000.0 * rng.random::<f64>();
+            let seed = rng.random::<u64>();
+            let d = draw(15066, i, &spread);
+            let got = [
+                d.friction,
+                d.inertia,
+                d.payload,
+                d.valve_conductance,
+                d.critical_pressure_ratio,
+                d.dead_volume,
+                d.supply_pressure,
+            ];
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+            assert_eq!(
+                (d.pressure_noise_pa.to_bits(), d.noise_seed),
+                (noise.to_bits(), seed)
+            );
+        }
+        assert_eq!(
+            spread.describe(),
+            "every factor uniform in [1 - f, 1 + f]; sensor noise uniform in [0, max_pressure_noise_pa]; controller model and valve models nominal"
+        );
+        assert_eq!(
+            spread.describe_for_report(),
+            "the plant's true values drawn uniform in [1 - f, 1 + f] of the nominal ones: friction f = 0.3, arm inertia 0.2, payload 0.2, valve conductance 0.2, critical pressure ratio 0.2, dead volumes 0.2, supply pressure 0.05; pressure-sensor noise uniform in [0, 1000 Pa]; the controller's model and the valve models stay nominal"
+        );
+        assert_eq!(
+            serde_json::to_string(&spread).unwrap(),
+            r#"{"friction":0.3,"inertia":0.2,"payload":0.2,"valve_conductance":0.2,"critical_pressure_ratio":0.2,"dead_volume":0.2,"supply_pressure":0.05,"max_pressure_noise_pa":1000.0}"#
+        );
+    }
 }

@@ -257,4 +257,33 @@ mod tests {
         v.reverse();
         assert_eq!(verdict_at_percentile(&v, 95.0).unwrap(), a);
     }
+
+    /// A `[robustness]` section with every spread 0: each sample is the nominal machine
+    /// (every factor 1, no sensor noise), so its tracking RMSE and impact equal the nominal
+    /// run's bit for bit, whatever the distribution.
+    ///
+    /// Catches: a spread of 0 that still moves a value (a distribution centred elsewhere
+    /// than 1, a truncation that leaks), and a section that is not what the samples draw.
+    #[test]
+    fn a_zero_spread_gives_every_sample_the_nominal_run() {
+        use hpea_coupled::robustness::{monte_carlo, nominal_draw, run_sample};
+        let text = "[robustness]\nfriction = 0\ninertia = 0\npayload = 0\nvalve_conductance = 0\ncritical_pressure_ratio = 0\ndead_volume = 0\nsupply_pressure = 0\nmax_pressure_noise_pa = 0\ndistribution = \"truncated-normal\"\n[robustness.distributions]\nfriction = \"uniform\"\n";
+        let sc = Scenario::from_toml_str(text, "<test>").unwrap();
+        let n = nominal(&sc, Actuator::Hybrid, DEFAULT_TRAJECTORY).unwrap();
+        let reference = run_sample(&n, &nominal_draw(&n));
+        let key = |r: &SampleResult| {
+            let i = r.impact.as_ref().expect("an impact");
+            (
+                r.tracking_rmse_deg.map(f64::to_bits),
+                i.peak_force_n.to_bits(),
+                i.final_force_n.to_bits(),
+                i.settled,
+                r.error.clone(),
+            )
+        };
+        let samples = monte_carlo(&n, &sc.spread(), 11, 2, Some(2)).unwrap();
+        for r in &samples {
+            assert_eq!(key(r), key(&reference), "sample {}", r.draw.index);
+        }
+    }
 }
