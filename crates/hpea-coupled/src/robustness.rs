@@ -304,7 +304,7 @@ fn normal_quantile(p: f64) -> f64 {
         -3.969683028665376e1,
         2.209460984245205e2,
         -2.759285104469687e2,
-        1.383577518672690e2,
+        1.38357751867269e2,
         -3.066479806614716e1,
         2.506628277459239,
     ];
@@ -384,6 +384,22 @@ pub struct Draw {
     pub pressure_noise_pa: f64,
     /// The sensor noise's seed.
     pub noise_seed: u64,
+}
+
+impl Draw {
+    /// The factors in [`Spread::factors`]' order: friction, inertia, payload, valve
+    /// conductance, critical pressure ratio, dead volume, supply pressure.
+    pub fn factors(&self) -> [f64; 7] {
+        [
+            self.friction,
+            self.inertia,
+            self.payload,
+            self.valve_conductance,
+            self.critical_pressure_ratio,
+            self.dead_volume,
+            self.supply_pressure,
+        ]
+    }
 }
 
 /// Sample `index` of the Monte Carlo with `seed`: its own ChaCha8 stream.
@@ -756,16 +772,7 @@ mod tests {
             let noise = 1000.0 * rng.random::<f64>();
             let seed = rng.random::<u64>();
             let d = draw(15066, i, &spread);
-            let got = [
-                d.friction,
-                d.inertia,
-                d.payload,
-                d.valve_conductance,
-                d.critical_pressure_ratio,
-                d.dead_volume,
-                d.supply_pressure,
-            ];
-            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+            assert_eq!(d.factors().map(f64::to_bits), want.map(f64::to_bits));
             assert_eq!(
                 (d.pressure_noise_pa.to_bits(), d.noise_seed),
                 (noise.to_bits(), seed)

@@ -166,15 +166,9 @@ fn write_outputs(
         }
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             d.index,
-            d.friction,
-            d.inertia,
-            d.payload,
-            d.valve_conductance,
-            d.critical_pressure_ratio,
-            d.dead_volume,
-            d.supply_pressure,
+            d.factors().map(|x| x.to_string()).join(","),
             d.pressure_noise_pa,
             r.tracking_rmse_deg.map_or(String::new(), |x| x.to_string()),
             peak.map_or(String::new(), |x| x.to_string()),

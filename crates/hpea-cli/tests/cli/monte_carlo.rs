@@ -11,25 +11,39 @@ fn files(sb: &Sandbox, dir: &str) -> Vec<Vec<u8>> {
         .collect()
 }
 
+/// `hpea robustness [scenario] --samples N --seed S --threads T --out DIR` in `sb`, which
+/// must succeed; its stdout.
+fn robustness(
+    sb: &Sandbox,
+    scenario: Option<&str>,
+    samples: &str,
+    seed: &str,
+    threads: &str,
+    dir: &str,
+) -> String {
+    let out = sb.path(dir);
+    let mut args = vec!["robustness"];
+    args.extend(scenario);
+    args.extend([
+        "--samples",
+        samples,
+        "--seed",
+        seed,
+        "--threads",
+        threads,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = sb.hpea(&args);
+    assert_success(&args, &o);
+    stdout(&o)
+}
+
 #[test]
 fn the_same_seed_gives_byte_identical_files_on_one_or_two_threads_and_another_seed_differs() {
     let sb = Sandbox::new("monte-carlo");
     for (dir, threads, seed) in [("a", "1", "7"), ("b", "2", "7"), ("c", "2", "8")] {
-        let out = sb.path(dir);
-        let args = [
-            "robustness",
-            "--samples",
-            "3",
-            "--seed",
-            seed,
-            "--threads",
-            threads,
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        let o = sb.hpea(&args);
-        assert_success(&args, &o);
-        let text = stdout(&o);
+        let text = robustness(&sb, None, "3", seed, threads, dir);
         assert!(
             text.contains("impact verdict at the 95th percentile:"),
             "{text}"
@@ -130,21 +144,7 @@ fn a_robustness_section_is_drawn_reproducibly_and_stated_with_the_stop_columns()
     sb.write("s.toml", SECTION);
     let scenario = sb.path("s.toml");
     for (dir, threads) in [("a", "1"), ("b", "2")] {
-        let out = sb.path(dir);
-        let args = [
-            "robustness",
-            scenario.to_str().unwrap(),
-            "--samples",
-            "2",
-            "--seed",
-            "5",
-            "--threads",
-            threads,
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        let o = sb.hpea(&args);
-        assert_success(&args, &o);
+        robustness(&sb, scenario.to_str(), "2", "5", threads, dir);
     }
     let (a, b) = (files(&sb, "a"), files(&sb, "b"));
     assert_eq!(a, b, "one and two threads must write the same bytes");
@@ -191,18 +191,8 @@ fn a_zero_spread_draws_every_sample_equal() {
         "z.toml",
         "[robustness]\nfriction = 0\ninertia = 0\npayload = 0\nvalve_conductance = 0\ncritical_pressure_ratio = 0\ndead_volume = 0\nsupply_pressure = 0\nmax_pressure_noise_pa = 0\n",
     );
-    let out = sb.path("z");
     let scenario = sb.path("z.toml");
-    let args = [
-        "robustness",
-        scenario.to_str().unwrap(),
-        "--samples",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let o = sb.hpea(&args);
-    assert_success(&args, &o);
+    robustness(&sb, scenario.to_str(), "2", "15066", "2", "z");
     let rows = table(&files(&sb, "z")[0]);
     for r in &rows {
         for f in ["friction", "inertia", "supply_pressure"] {

@@ -151,9 +151,14 @@ fn the_p95_verdict_is_the_nearest_rank_of_the_samples_and_the_same_on_one_or_two
 #[test]
 fn a_sample_without_a_known_peak_above_the_rank_keeps_the_percentile_verdict_from_passing() {
     let sb = Sandbox::new("report-partial");
-    // Seed 7 draws 4 machines of which some do not settle (the noisy sensors keep the
-    // controller moving): their peaks are not known.
-    sb.write("p50.toml", &scenario("", "50", 4, 7));
+    // Pressure-sensor noise up to 60 kPa (`[robustness]`, 60 times the built-in bound):
+    // seed 2 draws 4 machines of which one (58 kPa) does not settle, the noisy sensors
+    // keeping the pressure loop moving: its peak is not known. (With the built-in spread
+    // every sample of the paper's scenario settles.)
+    sb.write(
+        "p50.toml",
+        &scenario("[robustness]\nmax_pressure_noise_pa = 60000\n", "50", 4, 2),
+    );
     let (_, r) = report(&sb, "p50.toml", "r", "2");
     let a = &r["robustness"]["actuators"][0];
     let samples = a["sample_runs"].as_array().unwrap();
@@ -168,7 +173,7 @@ fn a_sample_without_a_known_peak_above_the_rank_keeps_the_percentile_verdict_fro
     by_severity.sort_by_key(|v| severity(v));
     assert!(
         unknown > 0 && by_severity[1] == "PASS",
-        "seed 7 no longer draws the case this test needs: {verdicts:?}"
+        "seed 2 no longer draws the case this test needs: {verdicts:?}"
     );
     let (peak, worst) = recomputed(samples, 50.0);
     assert_eq!(a["peak_force_n"].as_f64(), peak);
@@ -177,6 +182,14 @@ fn a_sample_without_a_known_peak_above_the_rank_keeps_the_percentile_verdict_fro
     assert_ne!(verdict(&r["overall_verdict"]), "PASS");
     assert_eq!(a["unknown_samples"].as_u64(), Some(unknown as u64));
     assert!(a["note"].as_str().unwrap().contains("partial"));
+    // The report states the spread it drew: the section's, the rest built in.
+    let spread = r["robustness"]["spread"].as_str().unwrap();
+    assert!(
+        spread.contains("[0, 60000 Pa]") && spread.contains("friction f = 0.3"),
+        "{spread}"
+    );
+    let html = std::fs::read_to_string(sb.path("r").join("index.html")).unwrap();
+    assert!(html.contains("[0, 60000 Pa]"), "the spread in the HTML");
     // The same draws as `hpea robustness` with the scenario's samples and seed.
     let args = ["robustness", "p50.toml", "--out", "mc"];
     let out = sb.hpea(&args);
@@ -232,6 +245,11 @@ fn a_bad_percentile_or_monte_carlo_setting_in_a_report_is_one_clear_error() {
             "category.toml",
             scenario("[stop]\ncategory = 0\n", "95", 3, 7),
             vec!["stop.category", "lumped"],
+        ),
+        (
+            "spread.toml",
+            scenario("[robustness]\nfriction = 2\n", "95", 3, 7),
+            vec!["robustness.friction", "0.9"],
         ),
         (
             "electric.toml",
