@@ -34,6 +34,20 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// [`f64::min`]: the smaller, and the other operand when one is NaN.
     fn min(self, other: Self) -> Self;
+    /// `self` where `self > other`, else `other`, per lane: [`f64::max`] when `other` is not
+    /// NaN (a NaN `self` gives `other`, as `f64::max` does; of two zeros it gives `other`,
+    /// where `f64::max` leaves the sign of a zero result open). One instruction (`maxpd`)
+    /// instead of `f64::max`'s NaN fix-up.
+    #[inline(always)]
+    fn max_ordered(self, other: Self) -> Self {
+        Self::select(self.gt(other), self, other)
+    }
+    /// `self` where `self < other`, else `other`, per lane: [`f64::min`] when `other` is not
+    /// NaN (as [`Real::max_ordered`]).
+    #[inline(always)]
+    fn min_ordered(self, other: Self) -> Self {
+        Self::select(self.lt(other), self, other)
+    }
     /// `t` where `mask` holds, else `f`, per lane.
     fn select(mask: Self::Mask, t: Self, f: Self) -> Self;
     /// Whether `mask` holds in any lane (to skip work no lane needs).
@@ -154,7 +168,9 @@ impl<T: Real> ContactLaw<T> {
                         k * x_m * (T::splat(1.0) + alpha * v_m_per_s)
                     }
                 };
-                f.max(zero)
+                // Never NaN: a NaN force (a NaN or infinite penetration) gives zero, as
+                // `f64::max` would; so the contact force is a number, >= 0, in every lane.
+                f.max_ordered(zero)
             },
         )
     }

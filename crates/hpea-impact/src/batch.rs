@@ -28,11 +28,14 @@
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
 use hpea_contact::real::{ContactLaw, DampingLaw, Real};
+use hpea_contact::ContactDamping;
 
 use crate::error::ImpactError;
 use crate::model::Actuator;
 use crate::params::ImpactParams;
-use crate::sim::{simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State};
+use crate::sim::{
+    penetration, simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State,
+};
 
 /// How many impacts one lane vector integrates in lockstep.
 pub const LANES: usize = 8;
@@ -142,6 +145,18 @@ impl<const N: usize> Real for Lanes<N> {
     fn any(m: LaneMask<N>) -> bool {
         m.0.iter().fold(0, |a, &b| a | b) != 0
     }
+    /// Both arms and a select only when the lanes disagree: one arm when the mask holds in
+    /// every lane or in none (a branch on the mask's lanes). The same value either way.
+    #[inline(always)]
+    fn pick(m: LaneMask<N>, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
+        if m.0.iter().fold(!0, |a, &b| a & b) != 0 {
+            t()
+        } else if !Self::any(m) {
+            f()
+        } else {
+            Self::select(m, t(), f())
+        }
+    }
 }
 
 impl<const N: usize> LaneMask<N> {
@@ -176,9 +191,9 @@ pub fn simulate_lanes<const N: usize>(
     // The kind fixes the code of the step: pneumatic, free body, contact damping.
     let kind = |&(p, a): &(&ImpactParams, Actuator)| {
         let damping = match p.contact.damping {
-            hpea_contact::ContactDamping::None => 0u8,
-            hpea_contact::ContactDamping::Linear { .. } => 1,
-            hpea_contact::ContactDamping::HuntCrossley { .. } => 2,
+            ContactDamping::None => 0u8,
+            ContactDamping::Linear { .. } => 1,
+            ContactDamping::HuntCrossley { .. } => 2,
         };
         (a.is_pneumatic(), p.contact.body_mass_kg.is_some(), damping)
     };
@@ -207,24 +222,87 @@ pub fn simulate_lanes<const N: usize>(
         .collect()
 }
 
+/// The force law of an empty lane: zeros (no force, no acceleration).
+const ZERO_FORCES: Forces<f64> = Forces {
+    contact: ContactLaw {
+        series_stiffness_n_per_m: 0.0,
+        damping: DampingLaw::None,
+    },
+    inv_m_body: 0.0,
+    inv_m_arm: 0.0,
+    inv_m_piston: 0.0,
+    k_air: 0.0,
+    f_k: 0.0,
+    f_s: 0.0,
+    k_v: 0.0,
+    band: 0.0,
+};
+
 /// One lane's run and the end of the segment it is in.
 struct Slot<'a> {
     job: usize,
     run: Run<'a>,
+    /// The lane's current step (the run's own `n` is updated at its events).
+    n: u64,
     end: u64,
 }
 
-/// The runs in the lanes, and the queue that refills them.
+/// The runs in the lanes, the queue that refills them, and the lanes' state between the
+/// runs' events: a lane is copied out to its run for the run's events and back after them,
+/// and only then ([`LaneRuns::unload`], [`LaneRuns::load`]).
 struct LaneRuns<'a, 'j, const N: usize> {
     jobs: &'j [(&'a ImpactParams, Actuator)],
     queue: std::slice::Iter<'j, usize>,
     options: RunOptions,
     slots: [Option<Slot<'a>>; N],
-    /// The lanes' force-law parameters, rebuilt when a lane is refilled.
+    /// The lanes' force-law parameters (empty lanes: zeros).
     forces: Forces<Lanes<N>>,
-    forces_stale: bool,
+    st: State<Lanes<N>>,
+    obs: Observer<Lanes<N>>,
+    /// The held actuator forces `F_act`, `F_m`.
+    held: (Lanes<N>, Lanes<N>),
+    /// The lanes' step numbers, as numbers, and steps.
+    n: Lanes<N>,
+    dt: Lanes<N>,
     /// The steps of the current segment (the same for every lane).
     steps: u64,
+}
+
+/// Lane `i` of every field of a [`State`]: `$f(lanes.field, run.field)` per field.
+macro_rules! each_state_field {
+    ($lanes:expr, $run:expr, $f:expr) => {{
+        let (l, r, f) = ($lanes, $run, $f);
+        f(&mut l.x_r, &mut r.x_r);
+        f(&mut l.v_r, &mut r.v_r);
+        f(&mut l.x_p, &mut r.x_p);
+        f(&mut l.v_p, &mut r.v_p);
+        f(&mut l.x_h, &mut r.x_h);
+        f(&mut l.v_h, &mut r.v_h);
+        f(&mut l.ev.a_r, &mut r.ev.a_r);
+        f(&mut l.ev.a_p, &mut r.ev.a_p);
+        f(&mut l.ev.a_h, &mut r.ev.a_h);
+        f(&mut l.ev.f_i, &mut r.ev.f_i);
+        f(&mut l.ev.f_f, &mut r.ev.f_f);
+    }};
+}
+
+/// Lane `i` of every number and flag of an [`Observer`]: `$f` per number, `$m` per flag.
+macro_rules! each_observer_field {
+    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
+        let (l, r, f, m) = ($lanes, $run, $f, $m);
+        f(&mut l.peak, &mut r.peak);
+        f(&mut l.n_peak, &mut r.n_peak);
+        f(&mut l.first_peak, &mut r.first_peak);
+        f(&mut l.n_first_peak, &mut r.n_first_peak);
+        m(&mut l.in_contact, &mut r.in_contact);
+        m(&mut l.lost, &mut r.lost);
+        f(&mut l.lost_time, &mut r.lost_time);
+        f(&mut l.contacts, &mut r.contacts);
+        m(&mut l.after_stop, &mut r.after_stop);
+        f(&mut l.peak_after_stop, &mut r.peak_after_stop);
+        f(&mut l.run_min, &mut r.run_min);
+        f(&mut l.run_max, &mut r.run_max);
+    }};
 }
 
 impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
@@ -234,6 +312,15 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         options: RunOptions,
     ) -> Self {
         let z = Lanes([0.0; N]);
+        let no = LaneMask([0; N]);
+        // The group's damping kind, with zero coefficients.
+        let damping = group
+            .first()
+            .map_or(DampingLaw::None, |&j| match jobs[j].0.contact.damping {
+                ContactDamping::None => DampingLaw::None,
+                ContactDamping::Linear { .. } => DampingLaw::Linear(z),
+                ContactDamping::HuntCrossley { .. } => DampingLaw::HuntCrossley(z),
+            });
         LaneRuns {
             jobs,
             queue: group.iter(),
@@ -242,7 +329,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             forces: Forces {
                 contact: ContactLaw {
                     series_stiffness_n_per_m: z,
-                    damping: DampingLaw::None,
+                    damping,
                 },
                 inv_m_body: z,
                 inv_m_arm: z,
@@ -253,7 +340,38 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
                 k_v: z,
                 band: z,
             },
-            forces_stale: true,
+            st: State {
+                x_r: z,
+                v_r: z,
+                x_p: z,
+                v_p: z,
+                x_h: z,
+                v_h: z,
+                ev: Eval {
+                    a_r: z,
+                    a_p: z,
+                    a_h: z,
+                    f_i: z,
+                    f_f: z,
+                },
+            },
+            obs: Observer {
+                peak: z,
+                n_peak: z,
+                first_peak: z,
+                n_first_peak: z,
+                in_contact: no,
+                lost: no,
+                lost_time: z,
+                contacts: z,
+                after_stop: no,
+                peak_after_stop: z,
+                run_min: z,
+                run_max: z,
+            },
+            held: (z, z),
+            n: z,
+            dt: z,
             steps: 0,
         }
     }
@@ -269,7 +387,10 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
                     Err(e) => results[job] = Some(Err(e)),
                     Ok(run) => {
                         self.slots[i] = start(job, run, results);
-                        self.forces_stale = true;
+                        if self.slots[i].is_some() {
+                            self.load_forces(i);
+                            self.load(i);
+                        }
                     }
                 }
             }
@@ -277,153 +398,118 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         self.slots.iter().any(Option::is_some)
     }
 
+    /// Lane `i`'s force-law parameters and step from its run (zeros for an empty lane).
+    fn load_forces(&mut self, i: usize) {
+        let (f, dt) = match &self.slots[i] {
+            Some(s) => (s.run.forces, s.run.dt),
+            None => (ZERO_FORCES, 0.0),
+        };
+        let l = &mut self.forces;
+        l.contact.series_stiffness_n_per_m.0[i] = f.contact.series_stiffness_n_per_m;
+        match (&mut l.contact.damping, f.contact.damping) {
+            (DampingLaw::Linear(c), DampingLaw::Linear(x))
+            | (DampingLaw::HuntCrossley(c), DampingLaw::HuntCrossley(x)) => c.0[i] = x,
+            (DampingLaw::None, DampingLaw::None) => {}
+            // Only an empty lane (zeros, no damping) differs from its group's kind.
+            (DampingLaw::Linear(c) | DampingLaw::HuntCrossley(c), DampingLaw::None) => {
+                c.0[i] = 0.0
+            }
+            _ => unreachable!("every run of a group has the group's damping kind"),
+        }
+        for (lane, x) in [
+            (&mut l.inv_m_body, f.inv_m_body),
+            (&mut l.inv_m_arm, f.inv_m_arm),
+            (&mut l.inv_m_piston, f.inv_m_piston),
+            (&mut l.k_air, f.k_air),
+            (&mut l.f_k, f.f_k),
+            (&mut l.f_s, f.f_s),
+            (&mut l.k_v, f.k_v),
+            (&mut l.band, f.band),
+        ] {
+            lane.0[i] = x;
+        }
+        self.dt.0[i] = dt;
+    }
+
+    /// Lane `i` from its run, after the run's events (an empty lane: zeros, out of contact).
+    fn load(&mut self, i: usize) {
+        let (mut st, mut obs, held, n) = match &self.slots[i] {
+            Some(s) => (s.run.st, s.run.obs, (s.run.f_act, s.run.f_m), s.n as f64),
+            None => (State::default(), Observer::default(), (0.0, 0.0), 0.0),
+        };
+        each_state_field!(&mut self.st, &mut st, |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r);
+        each_observer_field!(
+            &mut self.obs,
+            &mut obs,
+            |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r,
+            |l: &mut LaneMask<N>, r: &mut bool| l.0[i] = 0u64.wrapping_sub(*r as u64)
+        );
+        self.held.0 .0[i] = held.0;
+        self.held.1 .0[i] = held.1;
+        self.n.0[i] = n;
+    }
+
+    /// Lane `i` into its run, for the run's events.
+    fn unload(&mut self, i: usize) {
+        let Some(s) = self.slots[i].as_mut() else {
+            return;
+        };
+        each_state_field!(&mut self.st, &mut s.run.st, |l: &mut Lanes<N>, r: &mut f64| *r =
+            l.0[i]);
+        each_observer_field!(
+            &mut self.obs,
+            &mut s.run.obs,
+            |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i],
+            |l: &mut LaneMask<N>, r: &mut bool| *r = l.0[i] != 0
+        );
+    }
+
     /// Integrates the lanes over the shortest remaining segment.
     fn segment<const PNEUMATIC: bool, const FREE: bool>(&mut self) {
-        if self.forces_stale {
-            self.forces = self.gather_forces();
-            self.forces_stale = false;
-        }
         let steps = self
             .slots
             .iter()
             .flatten()
-            .map(|s| s.end - s.run.n)
+            .map(|s| s.end - s.n)
             .min()
             .unwrap_or(0);
         self.steps = steps;
-        let slots = &self.slots;
-        let lane = |f: fn(&Slot<'a>) -> f64| gather(slots, f);
-        let mut st = State {
-            x_r: lane(|s| s.run.st.x_r),
-            v_r: lane(|s| s.run.st.v_r),
-            x_p: lane(|s| s.run.st.x_p),
-            v_p: lane(|s| s.run.st.v_p),
-            x_h: lane(|s| s.run.st.x_h),
-            v_h: lane(|s| s.run.st.v_h),
-            ev: Eval {
-                a_r: lane(|s| s.run.st.ev.a_r),
-                a_p: lane(|s| s.run.st.ev.a_p),
-                a_h: lane(|s| s.run.st.ev.a_h),
-                f_i: lane(|s| s.run.st.ev.f_i),
-                f_f: lane(|s| s.run.st.ev.f_f),
-            },
-        };
-        let mask =
-            |f: fn(&Slot<'a>) -> bool| LaneMask::<N>::from_fn(|i| slots[i].as_ref().is_some_and(f));
-        let mut obs = Observer {
-            peak: lane(|s| s.run.obs.peak),
-            n_peak: lane(|s| s.run.obs.n_peak),
-            first_peak: lane(|s| s.run.obs.first_peak),
-            n_first_peak: lane(|s| s.run.obs.n_first_peak),
-            in_contact: mask(|s| s.run.obs.in_contact),
-            lost: mask(|s| s.run.obs.lost),
-            lost_time: lane(|s| s.run.obs.lost_time),
-            contacts: lane(|s| s.run.obs.contacts),
-            after_stop: mask(|s| s.run.obs.after_stop),
-            peak_after_stop: lane(|s| s.run.obs.peak_after_stop),
-            run_min: lane(|s| s.run.obs.run_min),
-            run_max: lane(|s| s.run.obs.run_max),
-        };
-        let held = (lane(|s| s.run.f_act), lane(|s| s.run.f_m));
-        let n0 = lane(|s| s.run.n as f64);
-        let dt = lane(|s| s.run.dt);
-        lane_segment::<N, PNEUMATIC, FREE>(&self.forces, &mut st, &mut obs, held, n0, steps, dt);
-        for (i, slot) in self.slots.iter_mut().enumerate() {
-            let Some(s) = slot else { continue };
-            let (r, o) = (&mut s.run.st, &mut s.run.obs);
-            *r = State {
-                x_r: st.x_r.0[i],
-                v_r: st.v_r.0[i],
-                x_p: st.x_p.0[i],
-                v_p: st.v_p.0[i],
-                x_h: st.x_h.0[i],
-                v_h: st.v_h.0[i],
-                ev: Eval {
-                    a_r: st.ev.a_r.0[i],
-                    a_p: st.ev.a_p.0[i],
-                    a_h: st.ev.a_h.0[i],
-                    f_i: st.ev.f_i.0[i],
-                    f_f: st.ev.f_f.0[i],
-                },
-            };
-            *o = Observer {
-                peak: obs.peak.0[i],
-                n_peak: obs.n_peak.0[i],
-                first_peak: obs.first_peak.0[i],
-                n_first_peak: obs.n_first_peak.0[i],
-                in_contact: obs.in_contact.get(i),
-                lost: obs.lost.get(i),
-                lost_time: obs.lost_time.0[i],
-                contacts: obs.contacts.0[i],
-                after_stop: obs.after_stop.get(i),
-                peak_after_stop: obs.peak_after_stop.0[i],
-                run_min: obs.run_min.0[i],
-                run_max: obs.run_max.0[i],
-            };
-        }
+        lane_segment::<N, PNEUMATIC, FREE>(
+            &self.forces,
+            &mut self.st,
+            &mut self.obs,
+            self.held,
+            self.n,
+            steps,
+            self.dt,
+        );
+        self.n = self.n + Lanes::splat(steps as f64);
     }
 
     /// Moves every lane on by the segment's steps; a lane at the end of its segment handles
-    /// its events, and a lane whose run has ended gives its result and is emptied.
+    /// its events (copied out to its run and back), and a lane whose run has ended gives
+    /// its result and is emptied.
     fn after_segment(&mut self, results: &mut [Option<Result<ImpactResult, ImpactError>>]) {
-        for slot in self.slots.iter_mut() {
-            let Some(s) = slot.take() else { continue };
-            let Slot { job, mut run, end } = s;
-            let n = run.n + self.steps;
-            if n < end {
-                run.n = n;
-                *slot = Some(Slot { job, run, end });
-            } else {
-                run.advance(end);
-                *slot = start(job, run, results);
+        for i in 0..N {
+            let Some(s) = self.slots[i].as_mut() else {
+                continue;
+            };
+            s.n += self.steps;
+            if s.n < s.end {
+                continue;
             }
+            self.unload(i);
+            let Some(Slot { job, mut run, end, .. }) = self.slots[i].take() else {
+                continue;
+            };
+            run.advance(end);
+            self.slots[i] = start(job, run, results);
+            if self.slots[i].is_none() {
+                self.load_forces(i);
+            }
+            self.load(i);
         }
     }
-
-    /// The lanes' force-law parameters (empty lanes: zeros). Every run of a group has the
-    /// same damping kind.
-    fn gather_forces(&self) -> Forces<Lanes<N>> {
-        let lane = |f: fn(&Forces<f64>) -> f64| {
-            Lanes::<N>(std::array::from_fn(|i| {
-                self.slots[i].as_ref().map_or(0.0, |s| f(&s.run.forces))
-            }))
-        };
-        let kind = self
-            .slots
-            .iter()
-            .flatten()
-            .next()
-            .map_or(DampingLaw::None, |s| s.run.forces.contact.damping);
-        let coefficient = |f: &Forces<f64>| match f.contact.damping {
-            DampingLaw::None => 0.0,
-            DampingLaw::Linear(c) | DampingLaw::HuntCrossley(c) => c,
-        };
-        let damping = match kind {
-            DampingLaw::None => DampingLaw::None,
-            DampingLaw::Linear(_) => DampingLaw::Linear(lane(coefficient)),
-            DampingLaw::HuntCrossley(_) => DampingLaw::HuntCrossley(lane(coefficient)),
-        };
-        Forces {
-            contact: ContactLaw {
-                series_stiffness_n_per_m: lane(|f| f.contact.series_stiffness_n_per_m),
-                damping,
-            },
-            inv_m_body: lane(|f| f.inv_m_body),
-            inv_m_arm: lane(|f| f.inv_m_arm),
-            inv_m_piston: lane(|f| f.inv_m_piston),
-            k_air: lane(|f| f.k_air),
-            f_k: lane(|f| f.f_k),
-            f_s: lane(|f| f.f_s),
-            k_v: lane(|f| f.k_v),
-            band: lane(|f| f.band),
-        }
-    }
-}
-
-/// One number per lane (empty lanes: zero).
-#[inline(always)]
-fn gather<'a, const N: usize>(slots: &[Option<Slot<'a>>; N], f: fn(&Slot<'a>) -> f64) -> Lanes<N> {
-    Lanes(std::array::from_fn(|i| slots[i].as_ref().map_or(0.0, f)))
 }
 
 /// The run's events at its current step: the slot with the segment it asks for, or its
@@ -434,7 +520,12 @@ fn start<'a>(
     results: &mut [Option<Result<ImpactResult, ImpactError>>],
 ) -> Option<Slot<'a>> {
     match run.events() {
-        Ok(Some(end)) => Some(Slot { job, run, end }),
+        Ok(Some(end)) => Some(Slot {
+            job,
+            n: run.n,
+            run,
+            end,
+        }),
         Ok(None) => {
             results[job] = Some(run.finish());
             None
@@ -444,6 +535,47 @@ fn start<'a>(
             None
         }
     }
+}
+
+/// How many steps the lanes integrate before they do the contact bookkeeping of them
+/// ([`Observer::observe_chunk`]): the forces and penetrations of a chunk are kept
+/// (`2 CHUNK N` numbers, 16 KiB for 16 lanes).
+const CHUNK: usize = 64;
+
+/// [`Forces::segment`] for lanes: the same steps ([`Forces::step`]), with the contact
+/// bookkeeping done per chunk of steps from the forces and penetrations kept
+/// ([`Observer::observe_chunk`], the same result), so that the loop of steps carries only
+/// the state.
+#[inline(always)]
+fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
+    forces: &Forces<Lanes<N>>,
+    st: &mut State<Lanes<N>>,
+    obs: &mut Observer<Lanes<N>>,
+    held: (Lanes<N>, Lanes<N>),
+    n0: Lanes<N>,
+    steps: u64,
+    dt: Lanes<N>,
+) {
+    let half_dt = Lanes::splat(0.5) * dt;
+    let mut s = *st;
+    let mut n = n0;
+    let mut pen_prev = penetration::<_, FREE>(&s);
+    let mut pen = [Lanes::<N>::splat(0.0); CHUNK];
+    let mut f_i = [Lanes::<N>::splat(0.0); CHUNK];
+    let mut left = steps as usize;
+    while left > 0 {
+        let len = left.min(CHUNK);
+        for (p, f) in pen[..len].iter_mut().zip(&mut f_i[..len]) {
+            *p = forces.step::<PNEUMATIC, FREE>(&mut s, held, half_dt, dt);
+            *f = s.ev.f_i;
+        }
+        obs.observe_chunk(n, dt, pen_prev, &pen[..len], &f_i[..len]);
+        pen_prev = pen[len - 1];
+        // Step numbers are whole numbers far below 2^53: exact, as n + 1 + 1 + ...
+        n = n + Lanes::splat(len as f64);
+        left -= len;
+    }
+    *st = s;
 }
 
 /// The lane segment, out of line; on x86-64 the AVX2 build of the same code when the
@@ -468,10 +600,10 @@ fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
             return;
         }
     }
-    forces.segment::<PNEUMATIC, FREE>(st, obs, held, n0, steps, dt);
+    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt);
 }
 
-/// [`Forces::segment`] compiled for AVX2.
+/// [`segment_in_chunks`] compiled for AVX2.
 ///
 /// # Safety
 /// Only on a processor with AVX2.
@@ -486,7 +618,7 @@ unsafe fn lane_segment_avx2<const N: usize, const PNEUMATIC: bool, const FREE: b
     steps: u64,
     dt: Lanes<N>,
 ) {
-    forces.segment::<PNEUMATIC, FREE>(st, obs, held, n0, steps, dt);
+    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt);
 }
 
 #[cfg(test)]
@@ -494,7 +626,6 @@ mod tests {
     use super::*;
     use crate::params::{AfterStop, ProtectiveStopParams};
     use crate::settle::Observation;
-    use hpea_contact::ContactDamping;
     use proptest::prelude::*;
 
     /// A random impact: actuator, speed, contact point, payload, body region (stiffness,
@@ -577,11 +708,92 @@ mod tests {
         fn every_lane_is_bit_identical_to_the_scalar_run(jobs in prop::collection::vec(job(), 1..20)) {
             let refs: Vec<(&ImpactParams, Actuator)> = jobs.iter().map(|(p, a)| (p, *a)).collect();
             let batch = simulate_batch(&refs, RunOptions::default());
+            // Other lane counts: other groupings of the same runs.
+            let four = simulate_lanes::<4>(&refs, RunOptions::default());
+            let sixteen = simulate_lanes::<16>(&refs, RunOptions::default());
             prop_assert_eq!(batch.len(), jobs.len());
-            for ((p, a), b) in jobs.iter().zip(&batch) {
-                let s = simulate(p, *a, RunOptions::default());
-                prop_assert_eq!(bits(&s), bits(b));
+            for (i, ((p, a), b)) in jobs.iter().zip(&batch).enumerate() {
+                let s = bits(&simulate(p, *a, RunOptions::default()));
+                prop_assert_eq!(&s, &bits(b));
+                prop_assert_eq!(&s, &bits(&four[i]));
+                prop_assert_eq!(&s, &bits(&sixteen[i]));
             }
+        }
+
+        /// The chunked bookkeeping against the step-by-step one, on random penetrations
+        /// (runs in and out of contact, tiny and NaN ones) and random states before the
+        /// chunk, lane by lane: every field the same bits, the force extremes the same
+        /// numbers (their zero's sign is not used, see `Observer::observe_chunk`).
+        #[test]
+        fn chunked_bookkeeping_is_the_step_by_step_one(
+            lanes in prop::collection::vec(
+                (
+                    prop::collection::vec(
+                        prop_oneof![
+                            4 => 1e-6f64..1e-2,
+                            3 => -1e-2f64..0.0,
+                            1 => Just(0.0),
+                            1 => Just(-0.0),
+                            1 => Just(f64::NAN),
+                            1 => Just(1e-310),
+                        ],
+                        1..CHUNK,
+                    ),
+                    (any::<bool>(), any::<bool>(), any::<bool>()),
+                    (0.0f64..500.0, 0.0f64..500.0, 0.0f64..500.0),
+                    1e3f64..1e5,
+                ),
+                4,
+            ),
+            len in 1usize..CHUNK,
+        ) {
+            let lane = |f: &dyn Fn(usize) -> f64| Lanes::<4>(std::array::from_fn(f));
+            let mask = |f: &dyn Fn(usize) -> bool| LaneMask::<4>::from_fn(f);
+            let at = |i: usize, j: usize| lanes[i].0[j % lanes[i].0.len()];
+            let law = ContactLaw {
+                series_stiffness_n_per_m: lane(&|i| lanes[i].3),
+                damping: DampingLaw::None,
+            };
+            let pen: Vec<Lanes<4>> = (0..len).map(|j| lane(&|i| at(i, j))).collect();
+            let f_i: Vec<Lanes<4>> = pen.iter().map(|&p| law.force_n(p, p)).collect();
+            let start = Observer {
+                peak: lane(&|i| lanes[i].2 .0),
+                n_peak: lane(&|i| i as f64),
+                first_peak: lane(&|i| lanes[i].2 .1),
+                n_first_peak: lane(&|i| -(i as f64)),
+                in_contact: mask(&|i| lanes[i].1 .0),
+                lost: mask(&|i| lanes[i].1 .1),
+                lost_time: lane(&|i| 0.5 * i as f64),
+                contacts: lane(&|i| i as f64),
+                after_stop: mask(&|i| lanes[i].1 .2),
+                peak_after_stop: lane(&|i| lanes[i].2 .2),
+                run_min: lane(&|i| lanes[i].2 .0.min(lanes[i].2 .1)),
+                run_max: lane(&|i| lanes[i].2 .0.max(lanes[i].2 .1)),
+            };
+            let (n0, dt, prev) = (Lanes::splat(7.0), Lanes::splat(1e-5), lane(&|i| at(i, 3)));
+            let mut chunked = start;
+            chunked.observe_chunk(n0, dt, prev, &pen, &f_i);
+            let mut stepped = start;
+            let (mut n, mut x_prev) = (n0, prev);
+            for (&p, &f) in pen.iter().zip(&f_i) {
+                stepped.observe(n, dt, x_prev, p, f);
+                x_prev = p;
+                n = n + Lanes::splat(1.0);
+            }
+            let b = |l: Lanes<4>| l.0.map(f64::to_bits);
+            prop_assert_eq!(b(chunked.peak), b(stepped.peak));
+            prop_assert_eq!(b(chunked.n_peak), b(stepped.n_peak));
+            prop_assert_eq!(b(chunked.first_peak), b(stepped.first_peak));
+            prop_assert_eq!(b(chunked.n_first_peak), b(stepped.n_first_peak));
+            prop_assert_eq!(chunked.in_contact, stepped.in_contact);
+            prop_assert_eq!(chunked.lost, stepped.lost);
+            prop_assert_eq!(b(chunked.lost_time), b(stepped.lost_time));
+            prop_assert_eq!(b(chunked.contacts), b(stepped.contacts));
+            prop_assert_eq!(chunked.after_stop, stepped.after_stop);
+            prop_assert_eq!(b(chunked.peak_after_stop), b(stepped.peak_after_stop));
+            prop_assert_eq!(chunked.run_min.0, stepped.run_min.0);
+            prop_assert_eq!(chunked.run_max.0, stepped.run_max.0);
+            prop_assert!(f_i.iter().all(|f| f.0.iter().all(|x| *x >= 0.0)));
         }
     }
 
@@ -608,14 +820,32 @@ mod tests {
         let a = Lanes([1.5, -0.0, f64::NAN, 3.0]);
         let b = Lanes([0.5, 0.0, 1.0, f64::NAN]);
         for (i, (x, y)) in a.0.iter().zip(b.0).enumerate() {
-            let m = a.max(b).0[i];
-            assert_eq!(m.to_bits(), x.max(y).to_bits());
-            assert_eq!(a.min(b).0[i].to_bits(), x.min(y).to_bits());
+            // f64::max and f64::min leave the sign of a zero result open (of -0 and 0 the
+            // lane and the scalar build may give either), so the step uses the ordered
+            // forms, whose zero is fixed; otherwise the same bits.
+            let (m, lo) = (a.max(b).0[i], a.min(b).0[i]);
+            if *x == 0.0 && y == 0.0 {
+                assert!(m == 0.0 && lo == 0.0);
+            } else {
+                assert_eq!(m.to_bits(), x.max(y).to_bits());
+                assert_eq!(lo.to_bits(), x.min(y).to_bits());
+            }
             assert_eq!(a.copysign(b).0[i].to_bits(), x.copysign(y).to_bits());
             assert_eq!(a.gt(b).get(i), *x > y);
             assert_eq!(a.le(b).get(i), *x <= y);
             let s = Lanes::select(a.lt(b), a, b).0[i];
             assert_eq!(s.to_bits(), if *x < y { *x } else { y }.to_bits());
+            // The ordered extremes: f64::max and f64::min when the second is a number.
+            if !y.is_nan() {
+                assert_eq!(a.max_ordered(b).0[i], x.max(y));
+                assert_eq!(a.min_ordered(b).0[i], x.min(y));
+                assert_eq!(a.max_ordered(b).0[i].to_bits(), x.max_ordered(y).to_bits());
+            }
+        }
+        // `pick` with the mask in every lane, in none, and in some: the select's value.
+        for m in [LaneMask::from_fn(|_| true), LaneMask::from_fn(|_| false), a.gt(b)] {
+            let picked = Lanes::pick(m, || a, || b);
+            assert_eq!(picked.0.map(f64::to_bits), Lanes::select(m, a, b).0.map(f64::to_bits));
         }
     }
 }

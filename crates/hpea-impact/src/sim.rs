@@ -320,10 +320,53 @@ impl<T: Real> Forces<T> {
         }
     }
 
-    /// `steps` velocity-Verlet steps from step number `n0` (as a number, one per lane) with
-    /// the actuator forces held, updating the state and the contact bookkeeping. No
-    /// controller events happen inside a segment. The one description of the step: the
-    /// scalar run and the lanes of [`crate::batch`] both integrate here.
+    /// One velocity-Verlet step of the state `s` with the actuator forces held; returns the
+    /// penetration after it (`x_r`, or `x_r - x_h` against a free body). The one
+    /// description of the step: the scalar run ([`Forces::segment`]) and the lanes of
+    /// [`crate::batch`] both integrate here.
+    #[inline(always)]
+    pub(crate) fn step<const PNEUMATIC: bool, const FREE: bool>(
+        &self,
+        s: &mut State<T>,
+        held: (T, T),
+        half_dt: T,
+        dt: T,
+    ) -> T {
+        let (f_act, f_m) = held;
+        let zero = T::splat(0.0);
+        // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
+        // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
+        let vh_r = s.v_r + s.ev.a_r * half_dt;
+        s.x_r = s.x_r + vh_r * dt;
+        let v_pred = vh_r + s.ev.a_r * half_dt;
+        let mut vh_p = zero;
+        if PNEUMATIC {
+            vh_p = s.v_p + s.ev.a_p * half_dt;
+            s.x_p = s.x_p + vh_p * dt;
+        }
+        let (mut vh_h, mut vh_pred) = (zero, zero);
+        if FREE {
+            vh_h = s.v_h + s.ev.a_h * half_dt;
+            s.x_h = s.x_h + vh_h * dt;
+            vh_pred = vh_h + s.ev.a_h * half_dt;
+        }
+        let next = self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
+        s.v_r = vh_r + next.a_r * half_dt;
+        if PNEUMATIC {
+            s.v_p = vh_p + next.a_p * half_dt;
+        }
+        if FREE {
+            s.v_h = vh_h + next.a_h * half_dt;
+        }
+        s.ev = next;
+        penetration::<T, FREE>(s)
+    }
+
+    /// `steps` velocity-Verlet steps ([`Forces::step`]) from step number `n0` (as a
+    /// number) with the actuator forces held, updating the state and the contact
+    /// bookkeeping step by step. No controller events happen inside a segment. The scalar
+    /// run integrates here; the lanes of [`crate::batch`] take the same steps and keep the
+    /// bookkeeping per chunk of steps.
     #[inline(always)]
     pub(crate) fn segment<const PNEUMATIC: bool, const FREE: bool>(
         &self,
@@ -334,45 +377,29 @@ impl<T: Real> Forces<T> {
         steps: u64,
         dt: T,
     ) {
-        let (f_act, f_m) = held;
         let half_dt = T::splat(0.5) * dt;
-        let zero = T::splat(0.0);
         let one = T::splat(1.0);
         let mut s = *st;
         let mut n = n0;
+        let mut pen_prev = penetration::<T, FREE>(&s);
         for _ in 0..steps {
-            // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
-            // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
-            let pen_prev = if FREE { s.x_r - s.x_h } else { s.x_r };
-            let vh_r = s.v_r + s.ev.a_r * half_dt;
-            s.x_r = s.x_r + vh_r * dt;
-            let v_pred = vh_r + s.ev.a_r * half_dt;
-            let mut vh_p = zero;
-            if PNEUMATIC {
-                vh_p = s.v_p + s.ev.a_p * half_dt;
-                s.x_p = s.x_p + vh_p * dt;
-            }
-            let (mut vh_h, mut vh_pred) = (zero, zero);
-            if FREE {
-                vh_h = s.v_h + s.ev.a_h * half_dt;
-                s.x_h = s.x_h + vh_h * dt;
-                vh_pred = vh_h + s.ev.a_h * half_dt;
-            }
-            let next =
-                self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
-            s.v_r = vh_r + next.a_r * half_dt;
-            if PNEUMATIC {
-                s.v_p = vh_p + next.a_p * half_dt;
-            }
-            if FREE {
-                s.v_h = vh_h + next.a_h * half_dt;
-            }
-            s.ev = next;
-            let pen = if FREE { s.x_r - s.x_h } else { s.x_r };
-            obs.observe(n, dt, pen_prev, pen, next.f_i);
+            let pen = self.step::<PNEUMATIC, FREE>(&mut s, held, half_dt, dt);
+            obs.observe(n, dt, pen_prev, pen, s.ev.f_i);
+            pen_prev = pen;
             n = n + one;
         }
         *st = s;
+    }
+}
+
+/// The penetration of the cover into the body: against a constrained head `x_r` itself,
+/// against a free body the relative displacement (two-body model of Annex A).
+#[inline(always)]
+pub(crate) fn penetration<T: Real, const FREE: bool>(s: &State<T>) -> T {
+    if FREE {
+        s.x_r - s.x_h
+    } else {
+        s.x_r
     }
 }
 
@@ -449,9 +476,12 @@ impl<T: Real> Observer<T> {
     /// The rare events (a new contact, a stop in effect, a loss of contact) are skipped
     /// when no lane has them.
     #[inline(always)]
-    fn observe(&mut self, n: T, dt: T, x_prev: T, x: T, f_i: T) {
-        self.run_min = self.run_min.min(f_i);
-        self.run_max = self.run_max.max(f_i);
+    pub(crate) fn observe(&mut self, n: T, dt: T, x_prev: T, x: T, f_i: T) {
+        // The contact force is never NaN (`ContactLaw::force_n`), nor are `run_min` and
+        // `run_max` (zero or a contact force), so the ordered min and max are f64::min and
+        // f64::max here.
+        self.run_min = f_i.min_ordered(self.run_min);
+        self.run_max = f_i.max_ordered(self.run_max);
         let touching = x.gt(T::splat(0.0));
         if T::likely(touching) {
             // Contact onset: a new contact.
@@ -483,6 +513,56 @@ impl<T: Real> Observer<T> {
             self.lost = self.lost | first_loss;
         }
         self.in_contact = touching;
+    }
+}
+
+impl<T: Real> Observer<T> {
+    /// [`Observer::observe`] over a chunk of steps, the first from `t = n dt`: `pen[j]` and
+    /// `f_i[j]` are the penetration and the contact force after step `j`, `pen_prev` the
+    /// penetration before the first. The same bookkeeping as observing step by step: a chunk
+    /// in which some lane may have an event (a contact made or lost, a force above its
+    /// peak, its first contact's peak or its peak after the stop) is observed step by step;
+    /// in any other chunk nothing changes but the force's extremes.
+    ///
+    /// Why the extremes agree: the contact force is never NaN (`ContactLaw::force_n`), so
+    /// the smallest and largest of the chunk are exact whatever the order they are taken
+    /// in, up to the sign of a zero result; `run_min` and `run_max` only enter the settling
+    /// test as `run_max - run_min <= band` and `run_max == 0.0`, which do not see that
+    /// sign. Why nothing else changes in a quiet chunk: every lane then touches at every
+    /// step exactly when it was in contact before the chunk (no onset, no loss, so `lost`
+    /// stays), and no force exceeds its peak, its first contact's peak (while not lost) or
+    /// its peak after the stop, so no strict maximum is updated; a lane out of contact has
+    /// a contact force of exactly zero, which exceeds none of these (all >= 0).
+    #[inline(always)]
+    pub(crate) fn observe_chunk(&mut self, n: T, dt: T, pen_prev: T, pen: &[T], f_i: &[T]) {
+        let zero = T::splat(0.0);
+        let (mut hi, mut lo) = (f_i[0], f_i[0]);
+        let mut all = pen[0].gt(zero);
+        let mut some = all;
+        for (&p, &f) in pen.iter().zip(f_i).skip(1) {
+            hi = f.max_ordered(hi);
+            lo = f.min_ordered(lo);
+            let touching = p.gt(zero);
+            all = all & touching;
+            some = some | touching;
+        }
+        let eventful = (self.in_contact & !all)
+            | (!self.in_contact & some)
+            | hi.gt(self.peak)
+            | (!self.lost & hi.gt(self.first_peak))
+            | (self.after_stop & hi.gt(self.peak_after_stop));
+        if !T::any(eventful) {
+            self.run_min = lo.min_ordered(self.run_min);
+            self.run_max = hi.max_ordered(self.run_max);
+            return;
+        }
+        let one = T::splat(1.0);
+        let (mut n, mut prev) = (n, pen_prev);
+        for (&p, &f) in pen.iter().zip(f_i) {
+            self.observe(n, dt, prev, p, f);
+            prev = p;
+            n = n + one;
+        }
     }
 }
 
