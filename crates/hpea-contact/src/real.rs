@@ -157,21 +157,21 @@ impl<T: Real> ContactLaw<T> {
     pub fn force_n(&self, x_m: T, v_m_per_s: T) -> T {
         let k = self.series_stiffness_n_per_m;
         let zero = T::splat(0.0);
-        T::pick(
-            x_m.le(zero),
-            || zero,
-            || {
-                let f = match self.damping {
-                    DampingLaw::None => k * x_m,
-                    DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
-                    DampingLaw::HuntCrossley(alpha) => {
-                        k * x_m * (T::splat(1.0) + alpha * v_m_per_s)
-                    }
-                };
-                // Never NaN: a NaN force (a NaN or infinite penetration) gives zero, as
-                // `f64::max` would; so the contact force is a number, >= 0, in every lane.
-                f.max_ordered(zero)
-            },
-        )
+        // In contact where not `x_m <= 0` (a NaN penetration too, whose force is then zero).
+        // The force is computed only when some lane is in contact: for `f64` a branch, for
+        // lanes a test of the lanes (no closure, so that the arm inlines into the segment).
+        let touching = !x_m.le(zero);
+        let mut force = zero;
+        if T::any(touching) {
+            let f = match self.damping {
+                DampingLaw::None => k * x_m,
+                DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
+                DampingLaw::HuntCrossley(alpha) => k * x_m * (T::splat(1.0) + alpha * v_m_per_s),
+            };
+            // Never NaN: a NaN force (a NaN or infinite penetration) gives zero, as
+            // `f64::max` would; so the contact force is a number, >= 0, in every lane.
+            force = T::select(touching, f.max_ordered(zero), zero);
+        }
+        force
     }
 }

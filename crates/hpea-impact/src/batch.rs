@@ -50,16 +50,44 @@ pub struct Lanes<const N: usize>(pub [f64; N]);
 #[repr(C, align(64))]
 pub struct LaneMask<const N: usize>(pub [u64; N]);
 
+// Every lane-wise operation is a plain loop over the lanes (not `std::array::from_fn`,
+// which LLVM does not always inline into the AVX2 segment, and then spills the state).
+#[allow(clippy::needless_range_loop)]
 impl<const N: usize> Lanes<N> {
     #[inline(always)]
+    fn map1(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f(self.0[i]);
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
     fn map2(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        Lanes(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f(self.0[i], o.0[i]);
+        }
+        Lanes(r)
     }
     #[inline(always)]
     fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask<N> {
-        LaneMask(std::array::from_fn(|i| {
-            0u64.wrapping_sub(f(self.0[i], o.0[i]) as u64)
-        }))
+        let mut r = [0u64; N];
+        for i in 0..N {
+            r[i] = (f(self.0[i], o.0[i]) as u64).wrapping_neg();
+        }
+        LaneMask(r)
+    }
+}
+
+impl<const N: usize> LaneMask<N> {
+    #[inline(always)]
+    fn map2(self, o: Self, f: impl Fn(u64, u64) -> u64) -> Self {
+        let mut r = [0u64; N];
+        for i in 0..N {
+            r[i] = f(self.0[i], o.0[i]);
+        }
+        LaneMask(r)
     }
 }
 
@@ -83,21 +111,21 @@ impl<const N: usize> BitAnd for LaneMask<N> {
     type Output = Self;
     #[inline(always)]
     fn bitand(self, o: Self) -> Self {
-        LaneMask(std::array::from_fn(|i| self.0[i] & o.0[i]))
+        self.map2(o, |a, b| a & b)
     }
 }
 impl<const N: usize> BitOr for LaneMask<N> {
     type Output = Self;
     #[inline(always)]
     fn bitor(self, o: Self) -> Self {
-        LaneMask(std::array::from_fn(|i| self.0[i] | o.0[i]))
+        self.map2(o, |a, b| a | b)
     }
 }
 impl<const N: usize> Not for LaneMask<N> {
     type Output = Self;
     #[inline(always)]
     fn not(self) -> Self {
-        LaneMask(std::array::from_fn(|i| !self.0[i]))
+        self.map2(self, |a, _| !a)
     }
 }
 
@@ -121,7 +149,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        Lanes(self.0.map(f64::abs))
+        self.map1(f64::abs)
     }
     #[inline(always)]
     fn copysign(self, sign: Self) -> Self {
@@ -135,27 +163,31 @@ impl<const N: usize> Real for Lanes<N> {
     fn min(self, o: Self) -> Self {
         self.map2(o, f64::min)
     }
+    /// Lane-wise `if a > b { a } else { b }`, which LLVM emits as `maxpd` (the default
+    /// through `select` it does not always).
+    #[inline(always)]
+    fn max_ordered(self, o: Self) -> Self {
+        self.map2(o, |a, b| if a > b { a } else { b })
+    }
+    #[inline(always)]
+    fn min_ordered(self, o: Self) -> Self {
+        self.map2(o, |a, b| if a < b { a } else { b })
+    }
     #[inline(always)]
     fn select(m: LaneMask<N>, t: Self, f: Self) -> Self {
-        Lanes(std::array::from_fn(|i| {
-            f64::from_bits((t.0[i].to_bits() & m.0[i]) | (f.0[i].to_bits() & !m.0[i]))
-        }))
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f64::from_bits((t.0[i].to_bits() & m.0[i]) | (f.0[i].to_bits() & !m.0[i]));
+        }
+        Lanes(r)
     }
     #[inline(always)]
     fn any(m: LaneMask<N>) -> bool {
-        m.0.iter().fold(0, |a, &b| a | b) != 0
-    }
-    /// Both arms and a select only when the lanes disagree: one arm when the mask holds in
-    /// every lane or in none (a branch on the mask's lanes). The same value either way.
-    #[inline(always)]
-    fn pick(m: LaneMask<N>, t: impl FnOnce() -> Self, f: impl FnOnce() -> Self) -> Self {
-        if m.0.iter().fold(!0, |a, &b| a & b) != 0 {
-            t()
-        } else if !Self::any(m) {
-            f()
-        } else {
-            Self::select(m, t(), f())
+        let mut acc = 0;
+        for i in 0..N {
+            acc |= m.0[i];
         }
+        acc != 0
     }
 }
 
@@ -498,14 +530,24 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             if s.n < s.end {
                 continue;
             }
+            let end = s.end;
             self.unload(i);
-            let Some(Slot { job, mut run, end, .. }) = self.slots[i].take() else {
-                continue;
-            };
-            run.advance(end);
-            self.slots[i] = start(job, run, results);
-            if self.slots[i].is_none() {
-                self.load_forces(i);
+            // The run's events in place (a run is large: not moved out and back).
+            let s = self.slots[i].as_mut().expect("the lane has a run");
+            s.run.advance(end);
+            let next = s.run.events();
+            match next {
+                Ok(Some(end)) => {
+                    s.n = s.run.n;
+                    s.end = end;
+                }
+                Ok(None) | Err(_) => {
+                    let Some(Slot { job, run, .. }) = self.slots[i].take() else {
+                        continue;
+                    };
+                    results[job] = Some(next.and_then(|_| run.finish()));
+                    self.load_forces(i);
+                }
             }
             self.load(i);
         }

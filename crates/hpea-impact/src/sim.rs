@@ -243,17 +243,23 @@ impl<T: Real> Forces<T> {
     /// force stays below `f_s`: friction then cancels it exactly.
     #[inline(always)]
     fn friction(&self, v: T, f_drive: T) -> T {
-        T::pick(
-            v.abs().gt(self.band),
-            || self.f_k.copysign(v) + self.k_v * v,
-            || {
-                T::pick(
-                    f_drive.abs().lt(self.f_s),
-                    || f_drive,
-                    || self.f_s.copysign(f_drive),
-                )
-            },
-        )
+        // Each arm only when some lane takes it: for `f64` a branch, for lanes a test of the
+        // lanes (one arm when every lane slides or every lane is in the band). The same
+        // value either way: the select picks the arm each lane takes.
+        let slip = v.abs().gt(self.band);
+        let mut f_f = T::splat(0.0);
+        if T::any(slip) {
+            f_f = self.f_k.copysign(v) + self.k_v * v;
+        }
+        if T::any(!slip) {
+            let stick = T::pick(
+                f_drive.abs().lt(self.f_s),
+                || f_drive,
+                || self.f_s.copysign(f_drive),
+            );
+            f_f = T::select(slip, f_f, stick);
+        }
+        f_f
     }
 
     /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
@@ -536,13 +542,14 @@ impl<T: Real> Observer<T> {
     #[inline(always)]
     pub(crate) fn observe_chunk(&mut self, n: T, dt: T, pen_prev: T, pen: &[T], f_i: &[T]) {
         let zero = T::splat(0.0);
+        let len = pen.len().min(f_i.len());
         let (mut hi, mut lo) = (f_i[0], f_i[0]);
         let mut all = pen[0].gt(zero);
         let mut some = all;
-        for (&p, &f) in pen.iter().zip(f_i).skip(1) {
-            hi = f.max_ordered(hi);
-            lo = f.min_ordered(lo);
-            let touching = p.gt(zero);
+        for j in 1..len {
+            hi = f_i[j].max_ordered(hi);
+            lo = f_i[j].min_ordered(lo);
+            let touching = pen[j].gt(zero);
             all = all & touching;
             some = some | touching;
         }
