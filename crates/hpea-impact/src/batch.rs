@@ -80,6 +80,7 @@ impl<const N: usize> Lanes<N> {
     }
 }
 
+#[allow(clippy::needless_range_loop)]
 impl<const N: usize> LaneMask<N> {
     #[inline(always)]
     fn map2(self, o: Self, f: impl Fn(u64, u64) -> u64) -> Self {
@@ -129,6 +130,7 @@ impl<const N: usize> Not for LaneMask<N> {
     }
 }
 
+#[allow(clippy::needless_range_loop)]
 impl<const N: usize> Real for Lanes<N> {
     type Mask = LaneMask<N>;
     #[inline(always)]
@@ -191,6 +193,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
 }
 
+#[cfg(test)]
 impl<const N: usize> LaneMask<N> {
     fn from_fn(f: impl Fn(usize) -> bool) -> Self {
         LaneMask(std::array::from_fn(|i| 0u64.wrapping_sub(f(i) as u64)))
@@ -346,13 +349,14 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         let z = Lanes([0.0; N]);
         let no = LaneMask([0; N]);
         // The group's damping kind, with zero coefficients.
-        let damping = group
-            .first()
-            .map_or(DampingLaw::None, |&j| match jobs[j].0.contact.damping {
-                ContactDamping::None => DampingLaw::None,
-                ContactDamping::Linear { .. } => DampingLaw::Linear(z),
-                ContactDamping::HuntCrossley { .. } => DampingLaw::HuntCrossley(z),
-            });
+        let damping =
+            group
+                .first()
+                .map_or(DampingLaw::None, |&j| match jobs[j].0.contact.damping {
+                    ContactDamping::None => DampingLaw::None,
+                    ContactDamping::Linear { .. } => DampingLaw::Linear(z),
+                    ContactDamping::HuntCrossley { .. } => DampingLaw::HuntCrossley(z),
+                });
         LaneRuns {
             jobs,
             queue: group.iter(),
@@ -443,9 +447,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             | (DampingLaw::HuntCrossley(c), DampingLaw::HuntCrossley(x)) => c.0[i] = x,
             (DampingLaw::None, DampingLaw::None) => {}
             // Only an empty lane (zeros, no damping) differs from its group's kind.
-            (DampingLaw::Linear(c) | DampingLaw::HuntCrossley(c), DampingLaw::None) => {
-                c.0[i] = 0.0
-            }
+            (DampingLaw::Linear(c) | DampingLaw::HuntCrossley(c), DampingLaw::None) => c.0[i] = 0.0,
             _ => unreachable!("every run of a group has the group's damping kind"),
         }
         for (lane, x) in [
@@ -469,7 +471,9 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             Some(s) => (s.run.st, s.run.obs, (s.run.f_act, s.run.f_m), s.n as f64),
             None => (State::default(), Observer::default(), (0.0, 0.0), 0.0),
         };
-        each_state_field!(&mut self.st, &mut st, |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r);
+        each_state_field!(&mut self.st, &mut st, |l: &mut Lanes<N>, r: &mut f64| l.0
+            [i] =
+            *r);
         each_observer_field!(
             &mut self.obs,
             &mut obs,
@@ -486,8 +490,11 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         let Some(s) = self.slots[i].as_mut() else {
             return;
         };
-        each_state_field!(&mut self.st, &mut s.run.st, |l: &mut Lanes<N>, r: &mut f64| *r =
-            l.0[i]);
+        each_state_field!(
+            &mut self.st,
+            &mut s.run.st,
+            |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i]
+        );
         each_observer_field!(
             &mut self.obs,
             &mut s.run.obs,
@@ -885,9 +892,16 @@ mod tests {
             }
         }
         // `pick` with the mask in every lane, in none, and in some: the select's value.
-        for m in [LaneMask::from_fn(|_| true), LaneMask::from_fn(|_| false), a.gt(b)] {
+        for m in [
+            LaneMask::from_fn(|_| true),
+            LaneMask::from_fn(|_| false),
+            a.gt(b),
+        ] {
             let picked = Lanes::pick(m, || a, || b);
-            assert_eq!(picked.0.map(f64::to_bits), Lanes::select(m, a, b).0.map(f64::to_bits));
+            assert_eq!(
+                picked.0.map(f64::to_bits),
+                Lanes::select(m, a, b).0.map(f64::to_bits)
+            );
         }
     }
 }
