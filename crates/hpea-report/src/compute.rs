@@ -429,9 +429,10 @@ fn report_spec(
         .map_err(|e| ReportError::Input(e.to_string()))
 }
 
-/// The sweep of the report, checked ([`report_spec`]): the scenario's axes, or a default
-/// grid around them (speeds 0.1-1.0 m/s; contact distances 0.3-0.9 m unless the contact
-/// points are the `[scene]`'s). A body region or contact distance listed twice, or any
+/// The sweep of the report, checked, by the rule of `hpea sweep`
+/// ([`hpea_scenario::run::scenario_sweep_spec`]): the scenario's axes, or a default grid
+/// around them (speeds 0.1-1.0 m/s; contact distances 0.3-0.9 m unless the contact points
+/// are the `[scene]`'s). A body region or contact distance listed twice, or any
 /// value out of range, is bad input (called before the report writes anything).
 pub fn validated_sweep_spec(scenario: &Scenario) -> Result<SweepSpec, ReportError> {
     let speeds = scenario
