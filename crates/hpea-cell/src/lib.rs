@@ -27,5 +27,5 @@ pub use error::CellError;
 pub use geometry::{Cell, MeshPoints, Touch};
 pub use params::{
     BrakingParams, CheckOptions, CoverParams, PersonParams, PostureKind, PostureParams,
-    RegionParams, RegionShapeKind, StopCategory, StopParams, StoppingTable,
+    RegionParams, RegionShapeKind, StopParams, StoppingTable,
 };

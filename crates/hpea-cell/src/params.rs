@@ -102,42 +102,6 @@ pub struct BrakingParams {
     pub table: Option<Vec<StoppingTable>>,
 }
 
-/// IEC 60204-1 stop category of the protective stop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StopCategory {
-    /// 0: power removed at once (brakes).
-    Zero,
-    /// 1: controlled stop, then power removed.
-    One,
-    /// 2: controlled stop, power kept.
-    Two,
-}
-
-impl StopCategory {
-    /// `0`, `1` or `2`.
-    pub fn number(self) -> u8 {
-        match self {
-            StopCategory::Zero => 0,
-            StopCategory::One => 1,
-            StopCategory::Two => 2,
-        }
-    }
-
-    /// From the number written in a scenario.
-    pub fn from_number(n: i64) -> Result<StopCategory, CellError> {
-        match n {
-            0 => Ok(StopCategory::Zero),
-            1 => Ok(StopCategory::One),
-            2 => Ok(StopCategory::Two),
-            _ => Err(CellError::invalid(
-                "robot.stop.category",
-                n,
-                "0, 1 or 2 (IEC 60204-1)",
-            )),
-        }
-    }
-}
-
 /// The robot's stop behaviour: what bounds how far it can still move once a person is in
 /// the way (the reach horizon of the shape cast, [`StopParams::horizon_s`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -214,7 +178,7 @@ impl StopParams {
     /// Checks every value; `free` are the robot's free joints in URDF order.
     pub fn validate(&self, free: &[String]) -> Result<(), CellError> {
         let dof = free.len();
-        StopCategory::from_number(i64::from(self.category))?;
+        self.stop_category()?;
         hpea_fmt::within(
             "robot.stop.reaction_time_s",
             self.reaction_time_s,
@@ -253,6 +217,18 @@ impl StopParams {
                 "exactly one of deceleration_rad_per_s2, stopping_time_s and table",
             )),
         }
+    }
+
+    /// The stop category as the impact model's type ([`hpea_impact::StopCategory`], the one
+    /// IEC 60204-1 category of both models): `robot.stop.category` must be 0, 1 or 2.
+    pub fn stop_category(&self) -> Result<hpea_impact::StopCategory, CellError> {
+        hpea_impact::StopCategory::try_from(self.category).map_err(|_| {
+            CellError::invalid(
+                "robot.stop.category",
+                self.category,
+                "0, 1 or 2 (IEC 60204-1)",
+            )
+        })
     }
 
     /// The deceleration of a clamped contact's stop of category 1 or 2 on its driving joint,
@@ -305,7 +281,7 @@ impl StopParams {
         scenario: Option<&ProtectiveStopParams>,
         deceleration_rad_per_s2: f64,
     ) -> ProtectiveStopParams {
-        let category = hpea_impact::StopCategory::try_from(self.category).ok();
+        let category = self.stop_category().ok();
         let mut stop = match (scenario, category) {
             (Some(s), _) => s.clone(),
             (None, Some(c)) => ProtectiveStopParams::with_category(c),
