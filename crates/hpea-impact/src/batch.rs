@@ -301,6 +301,16 @@ struct LaneRuns<'a, 'j, const N: usize> {
     dt: Lanes<N>,
     /// The steps of the current segment (the same for every lane).
     steps: u64,
+    /// The penetrations and contact forces of a chunk of steps (kept between segments, so
+    /// that a segment does not clear them: every entry read is written first).
+    chunk: Box<Chunk<N>>,
+}
+
+/// The penetrations and the contact forces after each step of a chunk
+/// ([`segment_in_chunks`]).
+struct Chunk<const N: usize> {
+    pen: [Lanes<N>; CHUNK],
+    f_i: [Lanes<N>; CHUNK],
 }
 
 /// Lane `i` of every field of a [`State`]: `$f(lanes.field, run.field)` per field.
@@ -409,6 +419,10 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             n: z,
             dt: z,
             steps: 0,
+            chunk: Box::new(Chunk {
+                pen: [z; CHUNK],
+                f_i: [z; CHUNK],
+            }),
         }
     }
 
@@ -521,6 +535,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             self.n,
             steps,
             self.dt,
+            &mut self.chunk,
         );
         self.n = self.n + Lanes::splat(steps as f64);
     }
@@ -596,6 +611,7 @@ const CHUNK: usize = 64;
 /// ([`Observer::observe_chunk`], the same result), so that the loop of steps carries only
 /// the state.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     forces: &Forces<Lanes<N>>,
     st: &mut State<Lanes<N>>,
@@ -604,13 +620,13 @@ fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     n0: Lanes<N>,
     steps: u64,
     dt: Lanes<N>,
+    chunk: &mut Chunk<N>,
 ) {
     let half_dt = Lanes::splat(0.5) * dt;
     let mut s = *st;
     let mut n = n0;
     let mut pen_prev = penetration::<_, FREE>(&s);
-    let mut pen = [Lanes::<N>::splat(0.0); CHUNK];
-    let mut f_i = [Lanes::<N>::splat(0.0); CHUNK];
+    let Chunk { pen, f_i } = chunk;
     let mut left = steps as usize;
     while left > 0 {
         let len = left.min(CHUNK);
@@ -630,6 +646,7 @@ fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
 /// The lane segment, out of line; on x86-64 the AVX2 build of the same code when the
 /// processor has it (the same IEEE operations, wider registers).
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     forces: &Forces<Lanes<N>>,
     st: &mut State<Lanes<N>>,
@@ -638,18 +655,19 @@ fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     n0: Lanes<N>,
     steps: u64,
     dt: Lanes<N>,
+    chunk: &mut Chunk<N>,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2 (checked just above).
             unsafe {
-                lane_segment_avx2::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt)
+                lane_segment_avx2::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk)
             };
             return;
         }
     }
-    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt);
+    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk);
 }
 
 /// [`segment_in_chunks`] compiled for AVX2.
@@ -658,6 +676,7 @@ fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
 /// Only on a processor with AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
 unsafe fn lane_segment_avx2<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     forces: &Forces<Lanes<N>>,
     st: &mut State<Lanes<N>>,
@@ -666,8 +685,9 @@ unsafe fn lane_segment_avx2<const N: usize, const PNEUMATIC: bool, const FREE: b
     n0: Lanes<N>,
     steps: u64,
     dt: Lanes<N>,
+    chunk: &mut Chunk<N>,
 ) {
-    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt);
+    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk);
 }
 
 #[cfg(test)]
@@ -772,7 +792,10 @@ mod tests {
         /// The chunked bookkeeping against the step-by-step one, on random penetrations
         /// (runs in and out of contact, tiny and NaN ones) and random states before the
         /// chunk, lane by lane: every field the same bits, the force extremes the same
-        /// numbers (their zero's sign is not used, see `Observer::observe_chunk`).
+        /// numbers (their zero's sign is not used, see `Observer::observe_chunk`). In a
+        /// `quiet` chunk no lane makes or loses contact (a lane in contact before it touches
+        /// at every step, on a coarse grid of penetrations so that the largest force recurs:
+        /// the step of its first occurrence counts), the case of the chunk's short cut.
         #[test]
         fn chunked_bookkeeping_is_the_step_by_step_one(
             lanes in prop::collection::vec(
@@ -795,10 +818,21 @@ mod tests {
                 4,
             ),
             len in 1usize..CHUNK,
+            quiet in any::<bool>(),
         ) {
             let lane = |f: &dyn Fn(usize) -> f64| Lanes::<4>(std::array::from_fn(f));
             let mask = |f: &dyn Fn(usize) -> bool| LaneMask::<4>::from_fn(f);
-            let at = |i: usize, j: usize| lanes[i].0[j % lanes[i].0.len()];
+            let at = |i: usize, j: usize| {
+                let p = lanes[i].0[j % lanes[i].0.len()];
+                match (quiet, lanes[i].1 .0) {
+                    (false, _) => p,
+                    // In contact throughout: positive, on a 1 mm grid (ties).
+                    (true, true) if p > 0.0 => (p * 1e3).ceil() * 1e-3,
+                    (true, true) => 2e-3,
+                    // Out of contact throughout: zero, negative or NaN.
+                    (true, false) => -p.abs(),
+                }
+            };
             let law = ContactLaw {
                 series_stiffness_n_per_m: lane(&|i| lanes[i].3),
                 damping: DampingLaw::None,

@@ -606,44 +606,61 @@ impl<T: Real> Observer<T> {
     /// [`Observer::observe`] over a chunk of steps, the first from `t = n dt`: `pen[j]` and
     /// `f_i[j]` are the penetration and the contact force after step `j`, `pen_prev` the
     /// penetration before the first. The same bookkeeping as observing step by step: a chunk
-    /// in which some lane may have an event (a contact made or lost, a force above its
-    /// peak, its first contact's peak or its peak after the stop) is observed step by step;
-    /// in any other chunk nothing changes but the force's extremes.
+    /// in which some lane makes or loses contact is observed step by step; in any other
+    /// chunk (every lane touches at every step exactly when it was in contact before it)
+    /// the bookkeeping is the chunk's largest force, the step of its first occurrence and
+    /// its smallest force.
     ///
-    /// Why the extremes agree: the contact force is never NaN (`ContactLaw::force_n`), so
-    /// the smallest and largest of the chunk are exact whatever the order they are taken
-    /// in, up to the sign of a zero result; `run_min` and `run_max` only enter the settling
-    /// test as `run_max - run_min <= band` and `run_max == 0.0`, which do not see that
-    /// sign. Why nothing else changes in a quiet chunk: every lane then touches at every
-    /// step exactly when it was in contact before the chunk (no onset, no loss, so `lost`
-    /// stays), and no force exceeds its peak, its first contact's peak (while not lost) or
-    /// its peak after the stop, so no strict maximum is updated; a lane out of contact has
-    /// a contact force of exactly zero, which exceeds none of these (all >= 0).
+    /// Why that is the same: in such a chunk there is no onset and no loss, so `contacts`,
+    /// `lost`, `lost_time` and `in_contact` stay. Step by step, a maximum (the peak, the
+    /// first contact's peak while not lost, the peak after the stop) is replaced by a force
+    /// strictly above it: after the chunk it is the chunk's largest force when that is above
+    /// the old value, reached first at the step where the largest force first occurs (no
+    /// later force exceeds it; an equal one does not replace it), and unchanged otherwise. A
+    /// lane out of contact has a contact force of exactly zero, which exceeds none of these
+    /// (all >= 0), so the masks of `observe` reduce to `!lost` and `after_stop`. The contact
+    /// force is never NaN (`ContactLaw::force_n`), so the chunk's extremes are exact whatever
+    /// the order they are taken in, up to the sign of a zero result; `run_min` and
+    /// `run_max` only enter the settling test as `run_max - run_min <= band` and
+    /// `run_max == 0.0`, which do not see that sign, and the largest force is never a
+    /// negative zero (a force is `+0.0` or positive).
     #[inline(always)]
     pub(crate) fn observe_chunk(&mut self, n: T, dt: T, pen_prev: T, pen: &[T], f_i: &[T]) {
         let zero = T::splat(0.0);
+        let one = T::splat(1.0);
         let len = pen.len().min(f_i.len());
-        let (mut hi, mut lo) = (f_i[0], f_i[0]);
+        // The largest force, the step number of its first occurrence, the smallest force.
+        let (mut hi, mut n_hi, mut lo) = (f_i[0], n, f_i[0]);
         let mut all = pen[0].gt(zero);
         let mut some = all;
+        let mut n_j = n;
         for j in 1..len {
-            hi = f_i[j].max_ordered(hi);
+            // Step numbers are whole numbers far below 2^53: exact, as in `observe`'s count.
+            n_j = n_j + one;
+            let up = f_i[j].gt(hi);
+            hi = T::select(up, f_i[j], hi);
+            n_hi = T::select(up, n_j, n_hi);
             lo = f_i[j].min_ordered(lo);
             let touching = pen[j].gt(zero);
             all = all & touching;
             some = some | touching;
         }
-        let eventful = (self.in_contact & !all)
-            | (!self.in_contact & some)
-            | hi.gt(self.peak)
-            | (!self.lost & hi.gt(self.first_peak))
-            | (self.after_stop & hi.gt(self.peak_after_stop));
-        if !T::any(eventful) {
+        let contact_changes = (self.in_contact & !all) | (!self.in_contact & some);
+        if !T::any(contact_changes) {
+            let up = hi.gt(self.peak);
+            self.peak = T::select(up, hi, self.peak);
+            self.n_peak = T::select(up, n_hi, self.n_peak);
+            let up_first = !self.lost & hi.gt(self.first_peak);
+            self.first_peak = T::select(up_first, hi, self.first_peak);
+            self.n_first_peak = T::select(up_first, n_hi, self.n_first_peak);
+            if T::any(self.after_stop) {
+                let up_after = self.after_stop & hi.gt(self.peak_after_stop);
+                self.peak_after_stop = T::select(up_after, hi, self.peak_after_stop);
+            }
             self.run_min = lo.min_ordered(self.run_min);
             self.run_max = hi.max_ordered(self.run_max);
             return;
         }
-        let one = T::splat(1.0);
         let (mut n, mut prev) = (n, pen_prev);
         for (&p, &f) in pen.iter().zip(f_i) {
             self.observe(n, dt, prev, p, f);
