@@ -42,12 +42,12 @@ pub const LANES: usize = 8;
 
 /// `N` real numbers side by side; every operation is the `f64` operation per lane.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[repr(C, align(64))]
+#[repr(C, align(32))]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
 /// One truth value per lane: all bits set (true) or clear (false).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(C, align(64))]
+#[repr(C, align(32))]
 pub struct LaneMask<const N: usize>(pub [u64; N]);
 
 // Every lane-wise operation is a plain loop over the lanes (not `std::array::from_fn`,
@@ -303,14 +303,15 @@ struct LaneRuns<'a, 'j, const N: usize> {
     steps: u64,
     /// The penetrations and contact forces of a chunk of steps (kept between segments, so
     /// that a segment does not clear them: every entry read is written first).
-    chunk: Box<Chunk<N>>,
+    chunk: Box<Chunk<Lanes<N>>>,
 }
 
 /// The penetrations and the contact forces after each step of a chunk
 /// ([`segment_in_chunks`]).
-struct Chunk<const N: usize> {
-    pen: [Lanes<N>; CHUNK],
-    f_i: [Lanes<N>; CHUNK],
+#[repr(C)]
+pub(crate) struct Chunk<T> {
+    pen: [T; CHUNK],
+    f_i: [T; CHUNK],
 }
 
 /// Lane `i` of every field of a [`State`]: `$f(lanes.field, run.field)` per field.
@@ -612,17 +613,52 @@ const CHUNK: usize = 64;
 /// the state.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
-    forces: &Forces<Lanes<N>>,
-    st: &mut State<Lanes<N>>,
-    obs: &mut Observer<Lanes<N>>,
-    held: (Lanes<N>, Lanes<N>),
-    n0: Lanes<N>,
+pub(crate) fn segment_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
+    forces: &Forces<T>,
+    st: &mut State<T>,
+    obs: &mut Observer<T>,
+    held: (T, T),
+    n0: T,
     steps: u64,
-    dt: Lanes<N>,
-    chunk: &mut Chunk<N>,
+    dt: T,
+    chunk: &mut Chunk<T>,
 ) {
-    let half_dt = Lanes::splat(0.5) * dt;
+    // The damping kind is the group's, the same at every step: each kind its own loop, in
+    // which the contact law's `match` on it is known (LLVM does not unswitch it itself).
+    let mut f = *forces;
+    let run = |f: &Forces<T>, st, obs, chunk| {
+        steps_in_chunks::<T, PNEUMATIC, FREE>(f, st, obs, held, n0, steps, dt, chunk)
+    };
+    match forces.contact.damping {
+        DampingLaw::None => {
+            f.contact.damping = DampingLaw::None;
+            run(&f, st, obs, chunk)
+        }
+        DampingLaw::Linear(c) => {
+            f.contact.damping = DampingLaw::Linear(c);
+            run(&f, st, obs, chunk)
+        }
+        DampingLaw::HuntCrossley(alpha) => {
+            f.contact.damping = DampingLaw::HuntCrossley(alpha);
+            run(&f, st, obs, chunk)
+        }
+    }
+}
+
+/// [`segment_in_chunks`] with the damping kind of `forces` known.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn steps_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
+    forces: &Forces<T>,
+    st: &mut State<T>,
+    obs: &mut Observer<T>,
+    held: (T, T),
+    n0: T,
+    steps: u64,
+    dt: T,
+    chunk: &mut Chunk<T>,
+) {
+    let half_dt = T::splat(0.5) * dt;
     let mut s = *st;
     let mut n = n0;
     let mut pen_prev = penetration::<_, FREE>(&s);
@@ -637,7 +673,7 @@ fn segment_in_chunks<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
         obs.observe_chunk(n, dt, pen_prev, &pen[..len], &f_i[..len]);
         pen_prev = pen[len - 1];
         // Step numbers are whole numbers far below 2^53: exact, as n + 1 + 1 + ...
-        n = n + Lanes::splat(len as f64);
+        n = n + T::splat(len as f64);
         left -= len;
     }
     *st = s;
@@ -655,7 +691,7 @@ fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
     n0: Lanes<N>,
     steps: u64,
     dt: Lanes<N>,
-    chunk: &mut Chunk<N>,
+    chunk: &mut Chunk<Lanes<N>>,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -667,10 +703,11 @@ fn lane_segment<const N: usize, const PNEUMATIC: bool, const FREE: bool>(
             return;
         }
     }
-    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk);
+    segment_in_chunks::<Lanes<N>, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk);
 }
 
-/// [`segment_in_chunks`] compiled for AVX2.
+/// [`segment_in_chunks`] compiled for AVX2: on AVX registers ([`crate::avx2`]) for 4, 8
+/// and 16 lanes, on the plain lanes otherwise.
 ///
 /// # Safety
 /// Only on a processor with AVX2.
@@ -685,9 +722,20 @@ unsafe fn lane_segment_avx2<const N: usize, const PNEUMATIC: bool, const FREE: b
     n0: Lanes<N>,
     steps: u64,
     dt: Lanes<N>,
-    chunk: &mut Chunk<N>,
+    chunk: &mut Chunk<Lanes<N>>,
 ) {
-    segment_in_chunks::<N, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk);
+    use crate::avx2::segment;
+    // SAFETY: the processor has AVX2 (this function's contract); N = 4 R in each call.
+    unsafe {
+        match N {
+            4 => segment::<N, 1, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk),
+            8 => segment::<N, 2, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk),
+            16 => segment::<N, 4, PNEUMATIC, FREE>(forces, st, obs, held, n0, steps, dt, chunk),
+            _ => segment_in_chunks::<Lanes<N>, PNEUMATIC, FREE>(
+                forces, st, obs, held, n0, steps, dt, chunk,
+            ),
+        }
+    }
 }
 
 #[cfg(test)]

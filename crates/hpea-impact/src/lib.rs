@@ -31,6 +31,8 @@
 #![warn(missing_docs)]
 
 pub mod air;
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 pub mod batch;
 pub mod error;
 pub mod model;
