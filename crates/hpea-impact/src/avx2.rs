@@ -376,8 +376,11 @@ mod tests {
             assert_eq!(mask(a.gt(b))[i], x > y);
             assert_eq!(mask(a.lt(b))[i], x < y);
             assert_eq!(mask(a.le(b))[i], x <= y);
-            assert_eq!(mask(!a.le(b))[i], !(x <= y));
-            assert_eq!(mask(a.gt(b) & a.lt(b))[i], false);
+            assert_eq!(
+                mask(!a.le(b))[i],
+                x.partial_cmp(&y).is_none_or(|o| o.is_gt())
+            );
+            assert!(!mask(a.gt(b) & a.lt(b))[i]);
             assert_eq!(mask(a.gt(b) | a.le(b))[i], x > y || x <= y);
         }
         assert!(Avx::any(a.gt(b)));
