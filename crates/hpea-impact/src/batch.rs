@@ -22,8 +22,16 @@
 //! # Vector code
 //! [`Lanes`] is a plain array the compiler vectorises (each operation a lane-wise loop; the
 //! masks are all-ones or all-zeros words, so a select is a blend). On x86-64 the lane
-//! segment is also compiled for AVX2 and chosen at run time when the processor has it (the
-//! same operations, four lanes per register instead of two).
+//! segment is also compiled for AVX2 and chosen at run time when the processor has it: for
+//! 4, 8 and 16 lanes it then runs on AVX registers (`crate::avx2`: the same step, the same
+//! IEEE operations, one instruction per register and operation, four lanes per register).
+//!
+//! # The bookkeeping per chunk
+//! The lanes integrate 64 steps keeping each step's penetration and contact force, then do
+//! the contact bookkeeping of the chunk ([`Observer::observe_chunk`]): a chunk in which no
+//! lane makes or loses contact is booked by its largest force, the step of its first
+//! occurrence and its smallest force; any other chunk step by step. Either way the result
+//! of observing every step (a property test holds the two equal).
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
