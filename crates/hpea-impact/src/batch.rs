@@ -28,7 +28,7 @@
 //!
 //! # The bookkeeping per chunk
 //! The lanes integrate 64 steps keeping each step's penetration and contact force, then do
-//! the contact bookkeeping of the chunk ([`Observer::observe_chunk`]): a chunk in which no
+//! the contact bookkeeping of the chunk (`Observer::observe_chunk` in `crate::sim`): a chunk in which no
 //! lane makes or loses contact is booked by its largest force, the step of its first
 //! occurrence and its smallest force; any other chunk step by step. Either way the result
 //! of observing every step (a property test holds the two equal).
