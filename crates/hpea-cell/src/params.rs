@@ -297,8 +297,9 @@ impl StopParams {
 
     /// Whether the scenario's `[stop]` agrees with the robot's stop: one reaction time, the
     /// same category (or none stated: the robot's), and no deceleration of its own other than
-    /// the default (the clamped contacts brake as `robot.stop.braking` says; a stated value
-    /// equal to the default cannot be told from none and is ignored).
+    /// the default (the clamped contacts brake as `robot.stop.braking` says). A stated value
+    /// equal to the default cannot be told from none here; the scenario loader, which sees
+    /// the file, refuses any stated one.
     pub fn agrees_with(&self, scenario: Option<&ProtectiveStopParams>) -> Result<(), CellError> {
         let Some(s) = scenario else {
             return Ok(());

@@ -74,6 +74,11 @@ pub struct RobotSection {
     /// The check's options.
     #[serde(default)]
     pub check: CheckOptions,
+    /// Whether the scenario's `[stop]` states `deceleration_rad_per_s2` (set by the loader
+    /// from the file: a stated value equal to the default is still a second deceleration
+    /// beside `robot.stop.braking`, refused by [`CellSetup::load`]).
+    #[serde(skip)]
+    pub(crate) stop_deceleration_stated: bool,
 }
 
 /// The robot, the cell and the motion of a scenario, loaded.
@@ -205,7 +210,17 @@ impl CellSetup {
             )
             .map_err(|e| err(scenario, format!("[robot.stop] {e}")))?;
         // The clamped contacts react by the robot's stop: the scenario's [stop] may add a
-        // detector and `after`, never a second category, reaction time or deceleration.
+        // detector and `after`, never a second category, reaction time or deceleration (one
+        // stated at the default's value too, which `agrees_with` cannot tell from none).
+        if let (true, Some(s)) = (section.stop_deceleration_stated, &scenario.params.stop) {
+            return Err(err(
+                scenario,
+                format!(
+                    "stop.deceleration_rad_per_s2 = {} rad/s^2 with a [robot]: the clamped contacts brake as robot.stop.braking says (leave stop.deceleration_rad_per_s2 out)",
+                    s.deceleration_rad_per_s2
+                ),
+            ));
+        }
         section
             .stop
             .agrees_with(scenario.params.stop.as_ref())

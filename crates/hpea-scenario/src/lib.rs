@@ -560,10 +560,19 @@ impl Scenario {
         origin: &str,
         base_dir: &Path,
     ) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             origin: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
+        if let Some(robot) = file.robot.as_mut() {
+            // Whether [stop] states a deceleration (its value alone cannot say: the default
+            // may be stated). The text parsed as a scenario, so it is TOML.
+            robot.stop_deceleration_stated = text.parse::<toml::Table>().is_ok_and(|t| {
+                t.get("stop")
+                    .and_then(|s| s.get("deceleration_rad_per_s2"))
+                    .is_some()
+            });
+        }
         let limits = match &file.check.limits {
             None => LimitSet::default_shared(),
             Some(spec) => {

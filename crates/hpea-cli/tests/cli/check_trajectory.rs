@@ -217,7 +217,7 @@ fn a_trajectory_file_replaces_the_motion() {
 /// Bad input: exit status 2, one message naming the field, nothing written.
 #[test]
 fn bad_cells_are_refused_and_nothing_is_written() {
-    let cases: [(&str, String, &[&str]); 8] = [
+    let cases: [(&str, String, &[&str]); 9] = [
         ("unknown", cell("colour = \"red\"\n", ""), &["colour"]),
         ("region", cell("", "[[person.regions]]\nname = \"knee\"\nregion = \"knee\"\nconstrained = false\nshape = \"sphere\"\ncenter_m = [1, 0, 0]\nradius_m = 0.1\n"), &["knee"]),
         ("radius", cell("", "[[person.regions]]\nname = \"x\"\nregion = \"neck\"\nconstrained = false\nshape = \"sphere\"\ncenter_m = [1, 0, 0]\nradius_m = -0.1\n"), &["person.regions[2].radius_m"]),
@@ -226,6 +226,8 @@ fn bad_cells_are_refused_and_nothing_is_written() {
         // The robot has one stop: a [stop] may not state another category or deceleration.
         ("category", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\ncategory = 2\n"), &["stop.category", "robot.stop.category = 1"]),
         ("deceleration", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\ndeceleration_rad_per_s2 = 3.0\n"), &["stop.deceleration_rad_per_s2", "robot.stop.braking"]),
+        // Stated, even at the default's value: two decelerations given, one would be ignored.
+        ("default deceleration", cell("", "[stop]\nthreshold_n = 50.0\nreaction_time_s = 0.1\ndeceleration_rad_per_s2 = 10.0\n"), &["stop.deceleration_rad_per_s2 = 10 rad/s^2", "robot.stop.braking"]),
         ("urdf", cell("", "").replace("arm.urdf", "missing.urdf"), &["missing.urdf"]),
     ];
     for (name, text, needles) in cases {
