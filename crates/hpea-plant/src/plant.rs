@@ -250,6 +250,21 @@ impl ChamberLaw {
     }
 }
 
+/// A chamber group's valve states (supply, exhaust) and the time before which they hold.
+type SwitchStates = ((bool, bool), f64);
+
+/// What one step hands to the next: the state, the filters, the sine's anchor, the valve
+/// states and the last step's outputs. [`Plant::run`] keeps it in locals for a run of
+/// steps and stores it in the plant at the end.
+#[derive(Debug, Clone, Copy)]
+struct Carried {
+    state: PlantState,
+    filtered: (f64, f64),
+    gravity_sine: GravitySine,
+    switch_states: [SwitchStates; 2],
+    out: Outputs,
+}
+
 /// The simulated HPEA.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -284,10 +299,12 @@ pub struct Plant {
     /// The PWM command of each group's supply valve (CG1, CG2); each exhaust valve is its
     /// complement (commanded open for `1 - u`).
     valves: [PwmValve; 2],
-    /// Explicit switching: the valves' states (CG1 supply and exhaust, CG2 supply and
-    /// exhaust) at the last look-up, and the step-midpoint time before which they hold
+    /// Explicit switching: the opening and closing delays (zero for averaged switching).
+    switching_delays_s: (f64, f64),
+    /// Explicit switching: per chamber group (CG1, CG2), its valves' states (supply,
+    /// exhaust) at the last look-up and the step-midpoint time before which they hold
     /// ([`PwmValve::unchanged_before_s`]); `-inf` after a new command.
-    switch_states: ([(bool, bool); 2], f64),
+    switch_states: [SwitchStates; 2],
     locked_at_rad: Option<f64>,
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
@@ -384,7 +401,14 @@ impl Plant {
             // Before the first command the valves are as `Inputs::default()` says: supply
             // shut, exhaust open (duty 0).
             valves: [PwmValve::new(false, 0.0), PwmValve::new(false, 0.0)],
-            switch_states: ([(false, false); 2], f64::NEG_INFINITY),
+            switching_delays_s: match params.valves.switching {
+                Switching::Averaged => (0.0, 0.0),
+                Switching::Explicit {
+                    opening_delay_s,
+                    closing_delay_s,
+                } => (opening_delay_s, closing_delay_s),
+            },
+            switch_states: [((false, false), f64::NEG_INFINITY); 2],
             locked_at_rad: None,
             prescribed_omega: None,
             contact: None,
@@ -474,7 +498,9 @@ impl Plant {
         let t = self.state.time_s;
         self.valves[0].start_period(t, self.inputs.duty_cg1);
         self.valves[1].start_period(t, self.inputs.duty_cg2);
-        self.switch_states.1 = f64::NEG_INFINITY;
+        for cached in &mut self.switch_states {
+            cached.1 = f64::NEG_INFINITY;
+        }
     }
 
     /// The inputs in force.
@@ -505,10 +531,11 @@ impl Plant {
     }
 
     /// Net mass flow into a chamber group at pressure `p` with supply duty `u`, valves
-    /// averaged or explicitly switched (`open` = supply, exhaust states).
+    /// averaged or explicitly switched (`open` = supply, exhaust states), or none with every
+    /// valve shut (`shut`).
     #[inline(always)]
-    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>) -> (f64, f64) {
-        if self.inputs.shut_all_valves {
+    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>, shut: bool) -> (f64, f64) {
+        if shut {
             return (0.0, 0.0);
         }
         let a = &self.p.air;
@@ -524,32 +551,66 @@ impl Plant {
         }
     }
 
-    /// One integration step.
-    pub fn step(&mut self) {
+    /// One integration step (the scheme of the module documentation), from the state in
+    /// `c` to the next one in `c`.
+    ///
+    /// The form is chosen by constants, once per run of steps ([`Plant::run`]), from what
+    /// holds for the whole run:
+    ///
+    /// * `EXPLICIT`: explicit switching (the valves' states), else averaged;
+    /// * `CONTACT`: a head is placed ([`Plant::set_contact`]); without one the contact force
+    ///   is 0 and its torque `-0 * 0 = -0`, and `x + (-0)` is `x` for every `x`, so the sum
+    ///   of eq. 1 without the term is the same bits;
+    /// * `CONSTRAINED`: the arm is locked or moved kinematically, or every valve is shut;
+    ///   without, those cases are not tested at every step;
+    /// * `EVERY_STEP`: the long form for the tests, the valves' states looked up at every
+    ///   step instead of at their switching instants only (the same states,
+    ///   [`PwmValve::states_until`]).
+    ///
+    /// Every form does the same floating-point operations in the same order for the cases
+    /// it covers, so each gives the same bits as the long form (`CONTACT`, `CONSTRAINED`
+    /// and `EVERY_STEP` all set); a unit test holds them equal.
+    #[inline(always)]
+    fn step_carried<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+    >(
+        &self,
+        c: &mut Carried,
+    ) {
         let dt = self.p.integration.dt_s;
-        let st = self.state;
-        let (open1, open2) = match self.p.valves.switching {
-            Switching::Averaged => (None, None),
-            Switching::Explicit {
-                opening_delay_s,
-                closing_delay_s,
-            } => {
-                let tm = st.time_s + 0.5 * dt;
-                // Looked up at the switching instants only: the same states as a look-up
-                // at every step (`PwmValve::unchanged_before_s`).
-                if tm >= self.switch_states.1 || tm.is_nan() {
-                    let per = self.p.valves.pwm_period_s;
-                    let (d_on, d_off) = (opening_delay_s, closing_delay_s);
-                    let (o1, until1) = self.valves[0].states_until(tm, per, d_on, d_off);
-                    let (o2, until2) = self.valves[1].states_until(tm, per, d_on, d_off);
-                    self.switch_states = ([o1, o2], until1.min(until2));
-                }
-                let [o1, o2] = self.switch_states.0;
-                (Some(o1), Some(o2))
-            }
+        let st = c.state;
+        let contact = if CONTACT { self.contact } else { None };
+        let (prescribed_omega, locked_at_rad, shut) = if CONSTRAINED {
+            (
+                self.prescribed_omega,
+                self.locked_at_rad,
+                self.inputs.shut_all_valves,
+            )
+        } else {
+            (None, None, false)
         };
-        let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
-        let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2);
+        let (open1, open2) = if EXPLICIT {
+            let tm = st.time_s + 0.5 * dt;
+            let per = self.p.valves.pwm_period_s;
+            let (d_on, d_off) = self.switching_delays_s;
+            for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
+                if EVERY_STEP {
+                    cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
+                } else if tm >= cached.1 || tm.is_nan() {
+                    // Looked up at this valve's switching instants only: the same states as
+                    // a look-up at every step (`PwmValve::unchanged_before_s`).
+                    *cached = valve.states_until(tm, per, d_on, d_off);
+                }
+            }
+            (Some(c.switch_states[0].0), Some(c.switch_states[1].0))
+        } else {
+            (None, None)
+        };
+        let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut);
+        let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut);
         let g = &self.geometry;
         let (v1, v2) = g.volumes_m3(st.theta_rad);
         let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
@@ -562,15 +623,15 @@ impl Plant {
         let m = &self.p.mechanics;
         let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
         let tau_m = self.motor_torque_nm;
-        let sin_theta = self.gravity_sine.factor(self.gravity_nm, st.theta_rad);
+        let sin_theta = c.gravity_sine.factor(self.gravity_nm, st.theta_rad);
         let tau_g = self.gravity_nm * sin_theta;
-        let contact_force = self.contact.map_or(0.0, |c| {
+        let contact_force = contact.map_or(0.0, |c| {
             c.model.force_n(
                 c.distance_m * (st.theta_rad - c.surface_angle_rad),
                 c.distance_m * st.omega_rad_per_s,
             )
         });
-        let tau_contact = -contact_force * self.contact.map_or(0.0, |c| c.distance_m);
+        let tau_contact = -contact_force * contact.map_or(0.0, |c| c.distance_m);
         // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
         // another order).
         let rest = tau_m + tau_p + tau_contact;
@@ -578,10 +639,10 @@ impl Plant {
         let w = st.omega_rad_per_s;
         let mut omega;
         let tau_f;
-        if let Some(w_p) = self.prescribed_omega {
+        if let Some(w_p) = prescribed_omega {
             tau_f = 0.0;
             omega = w_p;
-        } else if self.locked_at_rad.is_some() {
+        } else if locked_at_rad.is_some() {
             tau_f = net;
             omega = 0.0;
         } else if w.abs() > m.zero_velocity_band_rad_per_s {
@@ -614,7 +675,7 @@ impl Plant {
             }
         }
         let mut theta = st.theta_rad + omega * dt;
-        if let Some(th) = self.locked_at_rad {
+        if let Some(th) = locked_at_rad {
             theta = th;
         } else if theta < self.limits_rad.0 {
             theta = self.limits_rad.0;
@@ -625,16 +686,16 @@ impl Plant {
         }
 
         let g = self.filter_gain;
-        self.filtered.0 += g * (st.p1_pa - self.filtered.0);
-        self.filtered.1 += g * (st.p2_pa - self.filtered.1);
-        self.state = PlantState {
+        c.filtered.0 += g * (st.p1_pa - c.filtered.0);
+        c.filtered.1 += g * (st.p2_pa - c.filtered.1);
+        c.state = PlantState {
             time_s: st.time_s + dt,
             theta_rad: theta,
             omega_rad_per_s: omega,
             p1_pa: p1,
             p2_pa: p2,
         };
-        self.out = Outputs {
+        c.out = Outputs {
             pneumatic_torque_nm: tau_p,
             motor_torque_nm: tau_m,
             gravity_torque_nm: tau_g,
@@ -645,11 +706,72 @@ impl Plant {
         };
     }
 
+    /// `n` steps of the form `step_carried` takes with these constants, the state carried
+    /// from one step to the next in locals (registers) and stored once at the end; returns
+    /// the largest link angle at the start of a step (NaN ignored, `-inf` for `n = 0`).
+    #[inline(never)]
+    fn run<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        let mut c = Carried {
+            state: self.state,
+            filtered: self.filtered,
+            gravity_sine: self.gravity_sine,
+            switch_states: self.switch_states,
+            out: self.out,
+        };
+        let mut largest = f64::NEG_INFINITY;
+        for _ in 0..n {
+            largest = largest.max(c.state.theta_rad);
+            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP>(&mut c);
+        }
+        let Carried {
+            state,
+            filtered,
+            gravity_sine,
+            switch_states,
+            out,
+        } = c;
+        (self.state, self.filtered, self.gravity_sine) = (state, filtered, gravity_sine);
+        (self.switch_states, self.out) = (switch_states, out);
+        largest
+    }
+
+    /// `n` steps in the form that what holds now allows (chosen once for all of them: the
+    /// inputs, the contact, a lock or a prescribed motion change only between runs);
+    /// returns what [`Plant::run`] returns.
+    fn steps(&mut self, n: usize) -> f64 {
+        let explicit = matches!(self.p.valves.switching, Switching::Explicit { .. });
+        let contact = self.contact.is_some();
+        let constrained = self.prescribed_omega.is_some()
+            || self.locked_at_rad.is_some()
+            || self.inputs.shut_all_valves;
+        match (explicit, contact, constrained) {
+            (false, false, false) => self.run::<false, false, false, false>(n),
+            (false, false, true) => self.run::<false, false, true, false>(n),
+            (false, true, false) => self.run::<false, true, false, false>(n),
+            (false, true, true) => self.run::<false, true, true, false>(n),
+            (true, false, false) => self.run::<true, false, false, false>(n),
+            (true, false, true) => self.run::<true, false, true, false>(n),
+            (true, true, false) => self.run::<true, true, false, false>(n),
+            (true, true, true) => self.run::<true, true, true, false>(n),
+        }
+    }
+
+    /// One integration step.
+    pub fn step(&mut self) {
+        self.steps(1);
+    }
+
     /// Advances `n` steps and checks that the state is finite.
     pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
-        for _ in 0..n {
-            self.step();
-        }
+        self.steps(n);
         self.check_finite()
     }
 
@@ -658,11 +780,7 @@ impl Plant {
     /// `-inf` for `n = 0`). The full model's approach uses it to tell the periods in which
     /// a contact could have acted from those in which it could not.
     pub fn advance_watching_angle(&mut self, n: usize) -> Result<f64, PlantError> {
-        let mut largest = f64::NEG_INFINITY;
-        for _ in 0..n {
-            largest = largest.max(self.state.theta_rad);
-            self.step();
-        }
+        let largest = self.steps(n);
         self.check_finite().map(|()| largest)
     }
 
@@ -693,7 +811,198 @@ impl Plant {
 
 #[cfg(test)]
 mod tests {
-    use super::{GravitySine, ANCHOR_SPAN_RAD};
+    use super::{GravitySine, Inputs, JointContact, Plant, ANCHOR_SPAN_RAD};
+    use crate::params::{PlantParams, Switching, Thermodynamics};
+    use rand::{Rng, SeedableRng};
+
+    /// The long form of a step: every case (contact, lock, prescribed motion, shut
+    /// valves) tested at the step, the valves' states looked up at every step.
+    fn long_step(plant: &mut Plant) -> f64 {
+        if matches!(plant.p.valves.switching, Switching::Explicit { .. }) {
+            plant.run::<true, true, true, true>(1)
+        } else {
+            plant.run::<false, true, true, true>(1)
+        }
+    }
+
+    /// Everything a step hands on, as bits: the state, the filters and the outputs.
+    fn bits(plant: &Plant) -> Vec<u64> {
+        let (s, o) = (plant.state, plant.out);
+        [
+            s.time_s,
+            s.theta_rad,
+            s.omega_rad_per_s,
+            s.p1_pa,
+            s.p2_pa,
+            plant.filtered.0,
+            plant.filtered.1,
+            o.pneumatic_torque_nm,
+            o.motor_torque_nm,
+            o.gravity_torque_nm,
+            o.friction_torque_nm,
+            o.mdot_cg1_kg_per_s,
+            o.mdot_cg2_kg_per_s,
+            o.contact_force_n,
+        ]
+        .iter()
+        .map(|v| v.to_bits())
+        .collect()
+    }
+
+    /// The forms a run of steps takes (chosen once per `advance`, `step`,
+    /// `advance_watching_angle`) give the long form's state, filters and outputs bit for
+    /// bit, and the same largest angle: averaged and explicit switching (opening delays
+    /// longer, shorter and equal to the closing ones), with and without a payload,
+    /// adiabatic and polytropic, over random duties (0, 1 and NaN included) and motor
+    /// commands that drive the arm into both stroke ends, with contacts placed and
+    /// removed, locks, prescribed motions and shut valves switched on and off between runs
+    /// of random lengths (a run may end in the middle of a PWM period).
+    #[test]
+    fn every_form_of_the_step_is_the_long_form_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(600);
+        let switchings = [
+            Switching::Averaged,
+            Switching::Explicit {
+                opening_delay_s: 3e-4,
+                closing_delay_s: 2e-4,
+            },
+            Switching::Explicit {
+                opening_delay_s: 1e-4,
+                closing_delay_s: 4e-4,
+            },
+            Switching::Explicit {
+                opening_delay_s: 0.0,
+                closing_delay_s: 0.0,
+            },
+        ];
+        let mut steps_checked = 0usize;
+        let mut contact_force_seen = false;
+        let mut limits_seen = (false, false);
+        for switching in switchings {
+            for payload_kg in [0.0, 1.4] {
+                for polytropic in [false, true] {
+                    let mut params = PlantParams::paper();
+                    params.valves.switching = switching;
+                    params.mechanics.payload_mass_kg = payload_kg;
+                    if polytropic {
+                        params.air.thermodynamics = Thermodynamics::Polytropic {
+                            alpha_in: 1.4,
+                            alpha_out: 1.2,
+                            alpha: 1.3,
+                        };
+                    }
+                    let (lo, hi) = params.cylinders.angle_limits_rad();
+                    // Started near one stroke end or the other, and driven into it first.
+                    let (start, first) = if polytropic {
+                        (lo + 0.02, -1.0)
+                    } else {
+                        (hi - 0.02, 1.0)
+                    };
+                    let mut fast = Plant::at_rest(&params, start).unwrap();
+                    let mut long = fast.clone();
+                    for k in 0..600 {
+                        let duty = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..8)
+                        {
+                            0 => 0.0,
+                            1 => 1.0,
+                            2 => f64::NAN,
+                            _ => rng.random_range(0.0..1.0),
+                        };
+                        // Driven towards one stroke end, then the other, for 50 runs each,
+                        // in half of the runs; random commands in the others.
+                        let towards = if (k / 50) % 2 == 0 { first } else { -first };
+                        let inputs = if rng.random_range(0..2) == 0 {
+                            Inputs {
+                                duty_cg1: 0.5 + 0.5 * towards,
+                                duty_cg2: 0.5 - 0.5 * towards,
+                                motor_command_v: 12.0 * towards,
+                                shut_all_valves: false,
+                            }
+                        } else {
+                            Inputs {
+                                duty_cg1: duty(&mut rng),
+                                duty_cg2: duty(&mut rng),
+                                motor_command_v: rng.random_range(-12.0..12.0),
+                                shut_all_valves: rng.random_range(0..10) == 0,
+                            }
+                        };
+                        if k % 7 == 3 {
+                            let theta = fast.state.theta_rad;
+                            // A head in a quarter of the runs only (it stops the arm).
+                            let placed = (k / 25) % 4 == 3 && rng.random_range(0..3) > 0;
+                            let contact = placed.then(|| JointContact {
+                                surface_angle_rad: theta + rng.random_range(-0.02..0.02),
+                                distance_m: 0.5,
+                                model: hpea_contact::ContactModel::new(
+                                    1.5e5,
+                                    2e4,
+                                    hpea_contact::ContactDamping::None,
+                                ),
+                            });
+                            fast.set_contact(contact);
+                            long.set_contact(contact);
+                        }
+                        match rng.random_range(0..40) {
+                            0 => {
+                                let th = fast.state.theta_rad.clamp(lo, hi);
+                                fast.lock(Some(th)).unwrap();
+                                long.lock(Some(th)).unwrap();
+                            }
+                            1 => {
+                                let w = rng.random_range(-1.0..1.0);
+                                fast.prescribe_motion(Some(w));
+                                long.prescribe_motion(Some(w));
+                            }
+                            2 | 3 => {
+                                fast.lock(None).unwrap();
+                                long.lock(None).unwrap();
+                                fast.prescribe_motion(None);
+                                long.prescribe_motion(None);
+                            }
+                            _ => {}
+                        }
+                        fast.set_inputs(inputs);
+                        long.set_inputs(inputs);
+                        // Runs of 100 steps (one period), shorter ones and single steps.
+                        let n = [100, 100, 37, 63, 1][k % 5];
+                        let largest_fast = match k % 3 {
+                            0 => {
+                                fast.advance(n).unwrap();
+                                None
+                            }
+                            1 => Some(fast.advance_watching_angle(n).unwrap()),
+                            _ => {
+                                (0..n).for_each(|_| fast.step());
+                                None
+                            }
+                        };
+                        let mut largest_long = f64::NEG_INFINITY;
+                        for _ in 0..n {
+                            largest_long = largest_long.max(long_step(&mut long));
+                            contact_force_seen |= long.out.contact_force_n > 0.0;
+                            limits_seen.0 |= long.state.theta_rad == lo;
+                            limits_seen.1 |= long.state.theta_rad == hi;
+                        }
+                        steps_checked += n;
+                        assert_eq!(
+                            bits(&fast),
+                            bits(&long),
+                            "{switching:?}, payload {payload_kg} kg, polytropic {polytropic}, run {k}"
+                        );
+                        if let Some(l) = largest_fast {
+                            assert_eq!(l.to_bits(), largest_long.to_bits(), "run {k}");
+                        }
+                    }
+                }
+            }
+        }
+        // The cases the forms leave out were met.
+        assert!(
+            contact_force_seen && limits_seen.0 && limits_seen.1,
+            "{contact_force_seen} {limits_seen:?}"
+        );
+        assert!(steps_checked > 500_000, "{steps_checked}");
+    }
 
     /// Without a payload the shortcut gives the gravity torque of `0 * sin(theta)` bit for
     /// bit (its sign included) over the whole range it is used in; with a payload, and
