@@ -238,16 +238,48 @@ impl ChamberLaw {
         }
     }
 
-    /// The pressure one step on, from the pressure `p`, the volume `v`, its rate `v_dot`
-    /// and the mass flows in and out.
+    /// The factors of the step at the volume `v` and its rate `v_dot`
+    /// ([`ChamberStep::pressure_pa`] takes the pressure and the flows).
     #[inline(always)]
-    fn euler_step(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
+    fn at_volume(&self, v: f64, v_dot: f64) -> ChamberStep {
         let per_volume = 1.0 / v;
-        let kept = 1.0 - self.compression_s * v_dot * per_volume;
-        let gain_in = self.inflow_pa_m3_per_kg * per_volume;
-        let gain_out = self.outflow_pa_m3_per_kg * per_volume;
-        p * kept + (gain_in * m_in - gain_out * m_out)
+        ChamberStep {
+            kept: 1.0 - self.compression_s * v_dot * per_volume,
+            gain_in: self.inflow_pa_m3_per_kg * per_volume,
+            gain_out: self.outflow_pa_m3_per_kg * per_volume,
+        }
     }
+}
+
+/// [`ChamberLaw`]'s step at one volume and volume rate: `P (1 - alpha dt V'/V)` is
+/// `P kept`, `R T alpha_in dt / V` is `gain_in`, `R T alpha_out dt / V` is `gain_out`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChamberStep {
+    kept: f64,
+    gain_in: f64,
+    gain_out: f64,
+}
+
+impl ChamberStep {
+    /// The pressure one step on, from the pressure `p` and the mass flows in and out.
+    #[inline(always)]
+    fn pressure_pa(&self, p: f64, m_in: f64, m_out: f64) -> f64 {
+        p * self.kept + (self.gain_in * m_in - self.gain_out * m_out)
+    }
+}
+
+/// What a step takes from the link angle and speed at its start alone: both chambers'
+/// [`ChamberStep`] (eqs. 6, 7), the gravity factor and torque (eq. 10) and the contact's
+/// force and torque. While the joint is held still (stuck, locked or against a stroke
+/// end: the angle and the speed the same bits from one step to the next) these are the
+/// same from step to step and [`Plant::run`] keeps them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FromAngle {
+    chambers: [ChamberStep; 2],
+    sin_theta: f64,
+    tau_g: f64,
+    contact_force: f64,
+    tau_contact: f64,
 }
 
 /// A chamber group's valve states (supply, exhaust) and the time before which they hold.
@@ -263,6 +295,10 @@ struct Carried {
     gravity_sine: GravitySine,
     switch_states: [SwitchStates; 2],
     out: Outputs,
+    /// The joint held still: what the next step takes from its angle and speed (the same
+    /// bits as this step's), with the gravity factor the next evaluation of
+    /// [`GravitySine::factor`] gives; `None` when it moves, at the start of a run of steps.
+    still: Option<FromAngle>,
 }
 
 /// The simulated HPEA.
@@ -565,7 +601,9 @@ impl Plant {
     ///   without, those cases are not tested at every step;
     /// * `EVERY_STEP`: the long form for the tests, the valves' states looked up at every
     ///   step instead of at their switching instants only (the same states,
-    ///   [`PwmValve::states_until`]).
+    ///   [`PwmValve::states_until`]), what the angle gives computed at every step;
+    /// * `OUTPUTS`: the step writes its [`Outputs`] (the last step of a run; the others'
+    ///   are overwritten unread).
     ///
     /// Every form does the same floating-point operations in the same order for the cases
     /// it covers, so each gives the same bits as the long form (`CONTACT`, `CONSTRAINED`
@@ -576,6 +614,7 @@ impl Plant {
         const CONTACT: bool,
         const CONSTRAINED: bool,
         const EVERY_STEP: bool,
+        const OUTPUTS: bool,
     >(
         &self,
         c: &mut Carried,
@@ -611,27 +650,24 @@ impl Plant {
         };
         let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut);
         let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut);
-        let g = &self.geometry;
-        let (v1, v2) = g.volumes_m3(st.theta_rad);
-        let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
-        let p1 = self.chamber.euler_step(st.p1_pa, v1, swept_rate, in1, out1);
-        let p2 = self
-            .chamber
-            .euler_step(st.p2_pa, v2, -swept_rate, in2, out2);
+        let at = match c.still {
+            Some(at) if !EVERY_STEP => at,
+            _ => self.from_angle(
+                contact,
+                st.theta_rad,
+                st.omega_rad_per_s,
+                &mut c.gravity_sine,
+            ),
+        };
+        let [ch1, ch2] = at.chambers;
+        let p1 = ch1.pressure_pa(st.p1_pa, in1, out1);
+        let p2 = ch2.pressure_pa(st.p2_pa, in2, out2);
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
-        let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
+        let tau_p = self.geometry.torque_nm(st.p1_pa, st.p2_pa);
         let tau_m = self.motor_torque_nm;
-        let sin_theta = c.gravity_sine.factor(self.gravity_nm, st.theta_rad);
-        let tau_g = self.gravity_nm * sin_theta;
-        let contact_force = contact.map_or(0.0, |c| {
-            c.model.force_n(
-                c.distance_m * (st.theta_rad - c.surface_angle_rad),
-                c.distance_m * st.omega_rad_per_s,
-            )
-        });
-        let tau_contact = -contact_force * contact.map_or(0.0, |c| c.distance_m);
+        let (sin_theta, tau_g, tau_contact) = (at.sin_theta, at.tau_g, at.tau_contact);
         // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
         // another order).
         let rest = tau_m + tau_p + tau_contact;
@@ -695,15 +731,70 @@ impl Plant {
             p1_pa: p1,
             p2_pa: p2,
         };
-        c.out = Outputs {
-            pneumatic_torque_nm: tau_p,
-            motor_torque_nm: tau_m,
-            gravity_torque_nm: tau_g,
-            friction_torque_nm: tau_f,
-            mdot_cg1_kg_per_s: in1 - out1,
-            mdot_cg2_kg_per_s: in2 - out2,
-            contact_force_n: contact_force,
+        if OUTPUTS {
+            c.out = Outputs {
+                pneumatic_torque_nm: tau_p,
+                motor_torque_nm: tau_m,
+                gravity_torque_nm: tau_g,
+                friction_torque_nm: tau_f,
+                mdot_cg1_kg_per_s: in1 - out1,
+                mdot_cg2_kg_per_s: in2 - out2,
+                contact_force_n: at.contact_force,
+            };
+        }
+        // Held still: the next step starts at this step's angle and speed (the same bits),
+        // so it takes the same from them, but for the gravity factor, whose next
+        // evaluation may differ from this one (it may have set a new anchor here; the next
+        // one sets none, and so neither does any after it while the angle stays).
+        let held = theta.to_bits() == st.theta_rad.to_bits()
+            && omega.to_bits() == w.to_bits()
+            && !theta.is_nan();
+        c.still = match (held, c.still) {
+            (false, _) => None,
+            (true, Some(kept)) => Some(kept),
+            (true, None) => {
+                let sin_theta = c.gravity_sine.factor(self.gravity_nm, theta);
+                Some(FromAngle {
+                    sin_theta,
+                    tau_g: self.gravity_nm * sin_theta,
+                    ..at
+                })
+            }
         };
+    }
+
+    /// What a step at `theta_rad` and `omega_rad_per_s` takes from them alone: the
+    /// volumes (eq. 7) and their rate in the chambers' step, the gravity factor (one
+    /// evaluation of [`GravitySine::factor`]) and torque of eq. 10, the contact's force
+    /// and torque (`-F d_i`; without a contact 0 and `-0`).
+    #[inline(always)]
+    fn from_angle(
+        &self,
+        contact: Option<JointContact>,
+        theta_rad: f64,
+        omega_rad_per_s: f64,
+        gravity_sine: &mut GravitySine,
+    ) -> FromAngle {
+        let g = &self.geometry;
+        let (v1, v2) = g.volumes_m3(theta_rad);
+        let swept_rate = g.displacement_m3_per_rad() * omega_rad_per_s;
+        let sin_theta = gravity_sine.factor(self.gravity_nm, theta_rad);
+        let contact_force = contact.map_or(0.0, |c| {
+            c.model.force_n(
+                c.distance_m * (theta_rad - c.surface_angle_rad),
+                c.distance_m * omega_rad_per_s,
+            )
+        });
+        FromAngle {
+            chambers: [
+                self.chamber.at_volume(v1, swept_rate),
+                self.chamber.at_volume(v2, -swept_rate),
+            ],
+            sin_theta,
+            tau_g: self.gravity_nm * sin_theta,
+            contact_force,
+            tau_contact: -contact_force * contact.map_or(0.0, |c| c.distance_m),
+        }
     }
 
     /// `n` steps of the form `step_carried` takes with these constants, the state carried
@@ -725,11 +816,17 @@ impl Plant {
             gravity_sine: self.gravity_sine,
             switch_states: self.switch_states,
             out: self.out,
+            still: None,
         };
         let mut largest = f64::NEG_INFINITY;
-        for _ in 0..n {
+        // The outputs are those of the last step: the others do not write them.
+        for _ in 1..n {
             largest = largest.max(c.state.theta_rad);
-            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP>(&mut c);
+            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false>(&mut c);
+        }
+        if n > 0 {
+            largest = largest.max(c.state.theta_rad);
+            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(&mut c);
         }
         let Carried {
             state,
@@ -737,6 +834,7 @@ impl Plant {
             gravity_sine,
             switch_states,
             out,
+            still: _,
         } = c;
         (self.state, self.filtered, self.gravity_sine) = (state, filtered, gravity_sine);
         (self.switch_states, self.out) = (switch_states, out);
@@ -876,6 +974,9 @@ mod tests {
             },
         ];
         let mut steps_checked = 0usize;
+        // Steps that start where the one before started (the joint held still: stuck,
+        // locked, at a stroke end), which the fast forms take in part from that one.
+        let mut held_steps = 0usize;
         let mut contact_force_seen = false;
         let mut limits_seen = (false, false);
         for switching in switchings {
@@ -978,7 +1079,13 @@ mod tests {
                         };
                         let mut largest_long = f64::NEG_INFINITY;
                         for _ in 0..n {
+                            let before = long.state;
                             largest_long = largest_long.max(long_step(&mut long));
+                            held_steps += usize::from(
+                                long.state.theta_rad.to_bits() == before.theta_rad.to_bits()
+                                    && long.state.omega_rad_per_s.to_bits()
+                                        == before.omega_rad_per_s.to_bits(),
+                            );
                             contact_force_seen |= long.out.contact_force_n > 0.0;
                             limits_seen.0 |= long.state.theta_rad == lo;
                             limits_seen.1 |= long.state.theta_rad == hi;
@@ -1002,6 +1109,10 @@ mod tests {
             "{contact_force_seen} {limits_seen:?}"
         );
         assert!(steps_checked > 500_000, "{steps_checked}");
+        assert!(
+            held_steps > steps_checked / 10 && held_steps < steps_checked * 9 / 10,
+            "{held_steps} of {steps_checked} steps held still"
+        );
     }
 
     /// Without a payload the shortcut gives the gravity torque of `0 * sin(theta)` bit for
