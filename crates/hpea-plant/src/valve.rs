@@ -138,17 +138,20 @@ impl PwmValve {
         self.period_start_s = t_s;
     }
 
-    /// The command's open and closed pieces over the previous and the current period,
-    /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`).
+    /// The bounds of the command's pieces over the previous and the current period, in
+    /// absolute time: the start of the previous period, the end of its supply pulse, the
+    /// start of the current period, the end of its pulse and the start of the next period.
     ///
     /// The last commanded duty repeats every period until the next command: for a time `t_s`
     /// more than one period after the last command, the "current" period is the one that
     /// contains `t_s`, and the one before it has the same duty.
-    fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
-        let elapsed = ((t_s - self.period_start_s) / period_s).floor();
-        let (s0, w1) = if elapsed >= 1.0 {
+    #[inline]
+    fn bounds(&self, t_s: f64, period_s: f64) -> [f64; 5] {
+        let periods = (t_s - self.period_start_s) / period_s;
+        // `floor(x) >= 1` exactly when `x >= 1`: the floor only where it is used.
+        let (s0, w1) = if periods >= 1.0 {
             (
-                self.period_start_s + elapsed * period_s,
+                self.period_start_s + periods.floor() * period_s,
                 self.duty[0] * period_s,
             )
         } else {
@@ -156,8 +159,16 @@ impl PwmValve {
         };
         let s1 = s0 - period_s;
         let w0 = self.duty[0] * period_s;
-        let first = [(s1, s1 + w1), (s0, s0 + w0)];
-        let second = [(s1 + w1, s0), (s0 + w0, s0 + period_s)];
+        [s1, s1 + w1, s0, s0 + w0, s0 + period_s]
+    }
+
+    /// The command's open and closed pieces over the previous and the current period,
+    /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`), between the
+    /// [`PwmValve::bounds`].
+    fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
+        let [s1, e1, s0, e0, s2] = self.bounds(t_s, period_s);
+        let first = [(s1, e1), (s0, e0)];
+        let second = [(e1, s0), (e0, s2)];
         if self.exhaust {
             (second, first)
         } else {
@@ -239,8 +250,9 @@ impl PwmValve {
         };
         let guard = SWITCH_GUARD_S + 1e-12 * t_s.abs();
         let mut next = f64::INFINITY;
-        for &(lo, hi) in open.iter().chain(closed.iter()) {
-            for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
+        // Every bound of a piece is one of these five (the pieces tile the two periods).
+        for bound in self.bounds(b, period_s) {
+            for edge in [bound + d_on, bound + d_off] {
                 if edge > t_s - guard {
                     next = next.min(edge - guard);
                 }
@@ -484,6 +496,47 @@ mod tests {
         }
         // Each period has at most a few switching instants per valve.
         assert!(lookups * 10 < steps, "{lookups} look-ups in {steps} steps");
+    }
+
+    /// The next switching instant from the five bounds is the one from every bound of
+    /// every piece (the long form: each piece's `lo` and `hi` plus each delay), bit for bit,
+    /// for supply and exhaust valves, times inside and beyond the period and both delay
+    /// orders.
+    #[test]
+    fn next_instant_from_the_five_bounds_is_the_one_from_every_piece() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6358);
+        let period = 1e-3;
+        let mut finite = 0usize;
+        for _ in 0..20_000 {
+            let mut valve = PwmValve::new(rng.random_range(0..2) == 1, rng.random_range(0.0..1.0));
+            let t0 = rng.random_range(0.0..100.0);
+            valve.start_period(
+                t0,
+                [0.0, 1.0, rng.random_range(0.0..1.0)][rng.random_range(0..3)],
+            );
+            let (d_on, d_off) = (rng.random_range(0.0..5e-4), rng.random_range(0.0..5e-4));
+            let t = t0 + rng.random_range(-1e-4..3e-3);
+            let (_, next) = valve.states_until(t, period, d_on, d_off);
+            let b = if d_on <= d_off { t - d_on } else { t - d_off };
+            let (open, closed) = valve.pieces(b, period);
+            let guard = SWITCH_GUARD_S + 1e-12 * t.abs();
+            let mut long = f64::INFINITY;
+            for &(lo, hi) in open.iter().chain(closed.iter()) {
+                for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
+                    if edge > t - guard {
+                        long = long.min(edge - guard);
+                    }
+                }
+            }
+            assert_eq!(
+                next.to_bits(),
+                long.to_bits(),
+                "t {t}, delays {d_on} {d_off}"
+            );
+            finite += usize::from(next.is_finite());
+        }
+        assert!(finite > 19_000);
     }
 
     #[test]
