@@ -282,6 +282,16 @@ struct FromAngle {
     tau_contact: f64,
 }
 
+/// `b` where it is larger than `a` (so NaN never), else `a`: one instruction (`maxsd`).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// A chamber group's valve states (supply, exhaust) and the time before which they hold.
 type SwitchStates = ((bool, bool), f64);
 
@@ -322,6 +332,9 @@ pub struct Plant {
     /// `d_p m_p g dt / I_total`: the step's change of `omega` per unit of `sin(theta)`.
     gravity_dt_per_inertia_rad_per_s: f64,
     limits_rad: (f64, f64),
+    /// The Karnopp breakaway torques, positive and negative: the static friction, or the
+    /// kinetic one where that is larger.
+    breakaway_nm: (f64, f64),
     filter_gain: f64,
     encoder_step_rad: f64,
     motor: MotorMap,
@@ -403,6 +416,7 @@ impl Plant {
         });
         let dt = params.integration.dt_s;
         let motor = MotorMap::new(&params.motor.calibration_v_nm)?;
+        let mech = &params.mechanics;
         Ok(Plant {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
@@ -418,6 +432,12 @@ impl Plant {
             gravity_sine: GravitySine::new(theta0_rad),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
+            breakaway_nm: (
+                mech.static_friction_nm
+                    .max(mech.positive_kinetic_friction_nm),
+                mech.static_friction_nm
+                    .max(mech.negative_kinetic_friction_nm),
+            ),
             filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
             encoder_step_rad: 2.0 * std::f64::consts::PI / s.encoder_counts_per_rev,
             motor_torque_nm: motor
@@ -638,7 +658,8 @@ impl Plant {
             for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
                 if EVERY_STEP {
                     cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
-                } else if tm >= cached.1 || tm.is_nan() {
+                } else if !(tm < cached.1) {
+                    // (`tm >= until` or `tm` NaN: `until` is never NaN.)
                     // Looked up at this valve's switching instants only: the same states as
                     // a look-up at every step (`PwmValve::unchanged_before_s`).
                     *cached = valve.states_until(tm, per, d_on, d_off);
@@ -698,9 +719,9 @@ impl Plant {
             }
         } else {
             let breakaway = if net > 0.0 {
-                m.static_friction_nm.max(m.positive_kinetic_friction_nm)
+                self.breakaway_nm.0
             } else {
-                m.static_friction_nm.max(m.negative_kinetic_friction_nm)
+                self.breakaway_nm.1
             };
             if net.abs() <= breakaway {
                 tau_f = net;
@@ -799,7 +820,8 @@ impl Plant {
 
     /// `n` steps of the form `step_carried` takes with these constants, the state carried
     /// from one step to the next in locals (registers) and stored once at the end; returns
-    /// the largest link angle at the start of a step (NaN ignored, `-inf` for `n = 0`).
+    /// the largest link angle at the start of a step (NaN ignored, of equal ones the first,
+    /// `-inf` for `n = 0`).
     #[inline(never)]
     fn run<
         const EXPLICIT: bool,
@@ -821,11 +843,11 @@ impl Plant {
         let mut largest = f64::NEG_INFINITY;
         // The outputs are those of the last step: the others do not write them.
         for _ in 1..n {
-            largest = largest.max(c.state.theta_rad);
+            largest = larger(largest, c.state.theta_rad);
             self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false>(&mut c);
         }
         if n > 0 {
-            largest = largest.max(c.state.theta_rad);
+            largest = larger(largest, c.state.theta_rad);
             self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(&mut c);
         }
         let Carried {
@@ -1080,7 +1102,7 @@ mod tests {
                         let mut largest_long = f64::NEG_INFINITY;
                         for _ in 0..n {
                             let before = long.state;
-                            largest_long = largest_long.max(long_step(&mut long));
+                            largest_long = super::larger(largest_long, long_step(&mut long));
                             held_steps += usize::from(
                                 long.state.theta_rad.to_bits() == before.theta_rad.to_bits()
                                     && long.state.omega_rad_per_s.to_bits()
