@@ -166,7 +166,12 @@ impl PwmValve {
     /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`), between the
     /// [`PwmValve::bounds`].
     fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
-        let [s1, e1, s0, e0, s2] = self.bounds(t_s, period_s);
+        self.pieces_between(self.bounds(t_s, period_s))
+    }
+
+    /// [`PwmValve::pieces`] from the bounds.
+    #[inline]
+    fn pieces_between(&self, [s1, e1, s0, e0, s2]: [f64; 5]) -> (Pieces, Pieces) {
         let first = [(s1, e1), (s0, e0)];
         let second = [(e1, s0), (e0, s2)];
         if self.exhaust {
@@ -241,7 +246,8 @@ impl PwmValve {
             (t_s - d_on, t_s - d_off, false)
         };
         // The complement's open pieces are this valve's closed ones, and the other way round.
-        let (open, closed) = self.pieces(b, period_s);
+        let bounds = self.bounds(b, period_s);
+        let (open, closed) = self.pieces_between(bounds);
         let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
         let states = if any {
             (hits(&open), hits(&closed))
@@ -251,14 +257,24 @@ impl PwmValve {
         let guard = SWITCH_GUARD_S + 1e-12 * t_s.abs();
         let mut next = f64::INFINITY;
         // Every bound of a piece is one of these five (the pieces tile the two periods).
-        for bound in self.bounds(b, period_s) {
+        for bound in bounds {
             for edge in [bound + d_on, bound + d_off] {
                 if edge > t_s - guard {
-                    next = next.min(edge - guard);
+                    next = earlier(next, edge - guard);
                 }
             }
         }
         (states, next)
+    }
+}
+
+/// `b` where it is before `a`, else `a` (one instruction, `minsd`; neither is NaN here).
+#[inline(always)]
+fn earlier(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
     }
 }
 
@@ -525,7 +541,7 @@ mod tests {
             for &(lo, hi) in open.iter().chain(closed.iter()) {
                 for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
                     if edge > t - guard {
-                        long = long.min(edge - guard);
+                        long = earlier(long, edge - guard);
                     }
                 }
             }
