@@ -239,6 +239,25 @@ pub struct Scaling {
     pub pressure: AxisScaling,
 }
 
+/// Eq. 20's polynomial by nested Horner, `sum_a y^a (sum_b x^b (sum_g p^g C_abg))`, the
+/// coefficients in blocks of `nb ng` per power of `y`, of `ng` per power of `x`.
+#[inline(always)]
+fn nested_horner(coefficients: &[f64], nb: usize, ng: usize, y: f64, x: f64, p: f64) -> f64 {
+    let mut acc_a = 0.0;
+    for block_a in coefficients.chunks_exact(nb * ng).rev() {
+        let mut acc_b = 0.0;
+        for block_b in block_a.chunks_exact(ng).rev() {
+            let mut acc_g = 0.0;
+            for &c in block_b.iter().rev() {
+                acc_g = acc_g * p + c;
+            }
+            acc_b = acc_b * x + acc_g;
+        }
+        acc_a = acc_a * y + acc_b;
+    }
+    acc_a
+}
+
 /// Errors of fitting, validating, loading or saving an inverse valve model.
 #[non_exhaustive]
 #[derive(thiserror::Error, Debug)]
@@ -449,20 +468,18 @@ impl InverseValveModel {
         let y = self.scaling.mddot.apply(mddot_kg_per_s2);
         let x = self.scaling.mdot.apply(mdot_kg_per_s);
         let p = self.scaling.pressure.apply(pressure_pa);
-        // Nested Horner: sum_a y^a (sum_b x^b (sum_g p^g C_abg)).
-        let mut acc_a = 0.0;
-        for block_a in self.coefficients.chunks_exact(nb * ng).rev() {
-            let mut acc_b = 0.0;
-            for block_b in block_a.chunks_exact(ng).rev() {
-                let mut acc_g = 0.0;
-                for &c in block_b.iter().rev() {
-                    acc_g = acc_g * p + c;
-                }
-                acc_b = acc_b * x + acc_g;
-            }
-            acc_a = acc_a * y + acc_b;
+        let c = &self.coefficients;
+        // The paper's orders with their sizes as constants, so that the loops unroll (the
+        // same operations in the same order: the same bits).
+        let (nb_paper, ng_paper) = (
+            PolynomialOrders::PAPER.mdot + 1,
+            PolynomialOrders::PAPER.pressure + 1,
+        );
+        if nb == nb_paper && ng == ng_paper {
+            nested_horner(c, nb_paper, ng_paper, y, x, p)
+        } else {
+            nested_horner(c, nb, ng, y, x, p)
         }
-        acc_a
     }
 
     /// RMSE of the clamped duty ([`Self::duty`]) against `samples` (any data set, e.g.
@@ -648,6 +665,31 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// With the paper's orders the polynomial is evaluated with its sizes as constants (so
+    /// its loops unroll); that gives the bits of the evaluation with the sizes known only at
+    /// run time, at points inside and outside the data's box.
+    #[test]
+    fn unrolled_polynomial_is_the_run_time_sized_one_bit_for_bit() {
+        let data = samples(2000);
+        let model =
+            InverseValveModel::fit(ChamberGroup::Cg1, &data, PolynomialOrders::PAPER).unwrap();
+        let (nb, ng) = std::hint::black_box((4, 4));
+        for s in samples(5000).iter().chain(&data) {
+            for f in [1.0, 3.0, -2.0] {
+                let (m, md, p) = (f * s.mdot_kg_per_s, f * s.mddot_kg_per_s2, s.pressure_pa);
+                let long = nested_horner(
+                    &model.coefficients,
+                    nb,
+                    ng,
+                    model.scaling.mddot.apply(md),
+                    model.scaling.mdot.apply(m),
+                    model.scaling.pressure.apply(p),
+                );
+                assert_eq!(model.duty_unclamped(m, md, p).to_bits(), long.to_bits());
+            }
+        }
     }
 
     fn condition_number(m: DMatrix<f64>) -> f64 {

@@ -23,7 +23,7 @@ use rand_distr::{Distribution, Normal};
 use crate::error::PlantError;
 use crate::motor::MotorMap;
 use crate::params::{PlantParams, Switching, Thermodynamics, GRAVITY_M_PER_S2};
-use crate::valve::{FlowLaw, PwmValve};
+use crate::valve::{FlowFrom, FlowLaw, PwmValve};
 
 /// What the controller commands: supply-valve duties (the exhaust valves get `1 - u`) and
 /// the motor amplifier command.
@@ -319,6 +319,10 @@ pub struct Plant {
     geometry: hpea_pneumatics::RackAndPinion,
     /// The valves' ISO 6358 law at the air temperature, its constant factors computed once.
     flow: FlowLaw,
+    /// The same law from the supply pressure (the supply valves), its products kept.
+    supply_flow: FlowFrom,
+    /// `r_p A_g` of eq. 2 (the pneumatic torque per pascal of `P1 - P2`).
+    torque_per_pa_nm: f64,
     /// Eq. 6 (or the polytropic variant) as the forward-Euler step uses it, its constant
     /// factors computed once.
     chamber: ChamberLaw,
@@ -420,6 +424,14 @@ impl Plant {
         Ok(Plant {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
+            supply_flow: FlowFrom::new(
+                FlowLaw::new(&params.valves, params.air.temperature_k),
+                params.air.supply_pressure_pa,
+            ),
+            torque_per_pa_nm: {
+                let g = params.cylinders.rack_and_pinion();
+                g.pinion_radius_m * g.chamber_area_m2
+            },
             chamber: ChamberLaw::new(&params.air, dt),
             dt_per_inertia_s_per_kg_m2: dt / params.total_inertia_kg_m2(),
             gravity_dt_per_inertia_rad_per_s: params.mechanics.payload_distance_m
@@ -595,7 +607,7 @@ impl Plant {
             return (0.0, 0.0);
         }
         let a = &self.p.air;
-        let supply = || self.flow.mass_flow_kg_per_s(a.supply_pressure_pa, p);
+        let supply = || self.supply_flow.mass_flow_kg_per_s(p);
         let exhaust = || self.flow.mass_flow_kg_per_s(p, a.atmospheric_pressure_pa);
         match open {
             None => (u * supply(), (1.0 - u) * exhaust()),
@@ -686,7 +698,8 @@ impl Plant {
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
-        let tau_p = self.geometry.torque_nm(st.p1_pa, st.p2_pa);
+        // Eq. 2, `(r_p A_g)(P1 - P2)` as `RackAndPinion::torque_nm` computes it.
+        let tau_p = self.torque_per_pa_nm * (st.p1_pa - st.p2_pa);
         let tau_m = self.motor_torque_nm;
         let (sin_theta, tau_g, tau_contact) = (at.sin_theta, at.tau_g, at.tau_contact);
         // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in

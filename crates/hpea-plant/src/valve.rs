@@ -99,6 +99,56 @@ impl FlowLaw {
     }
 }
 
+/// [`FlowLaw`] from a fixed upstream pressure (the supply) to `p_down`, with the products of
+/// that pressure kept: `b p_up`, `beta_lam p_up`, `(1 - 2 b) p_up` and the choked flow are
+/// the same products the per-call form computes, so the flow is the same bits
+/// ([`FlowLaw::mass_flow_kg_per_s`] with `p_up` the supply; a unit test holds them equal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowFrom {
+    law: FlowLaw,
+    /// `p_up`.
+    p_up: f64,
+    /// `b p_up`.
+    choked_below_pa: f64,
+    /// `beta_lam p_up`.
+    laminar_above_pa: f64,
+    /// `(1 - 2 b) p_up`.
+    subsonic_offset_pa: f64,
+    /// `C rho0 sqrt(T0/T_up) p_up`.
+    choked_kg_per_s: f64,
+}
+
+impl FlowFrom {
+    /// The law `law` from `p_up`.
+    pub fn new(law: FlowLaw, p_up: f64) -> Self {
+        FlowFrom {
+            law,
+            p_up,
+            choked_below_pa: law.critical_ratio * p_up,
+            laminar_above_pa: law.laminar_ratio * p_up,
+            subsonic_offset_pa: law.one_minus_two_critical * p_up,
+            choked_kg_per_s: law.choked_per_pa * p_up,
+        }
+    }
+
+    /// Mass flow from the kept upstream pressure to `p_down`.
+    #[inline]
+    pub fn mass_flow_kg_per_s(&self, p_down: f64) -> f64 {
+        let p_up = self.p_up;
+        if p_up < p_down {
+            -self.law.forward(p_down, p_up)
+        } else if p_up <= 0.0 {
+            0.0
+        } else if p_down <= self.choked_below_pa {
+            self.choked_kg_per_s
+        } else if p_down <= self.laminar_above_pa {
+            self.law.subsonic_factor * ((p_up - p_down) * (p_down + self.subsonic_offset_pa)).sqrt()
+        } else {
+            self.law.laminar_per_pa * (p_up - p_down)
+        }
+    }
+}
+
 /// Two half-open time intervals `[lo, hi)`.
 type Pieces = [(f64, f64); 2];
 
@@ -391,6 +441,32 @@ mod tests {
         }
         // Not the same bits everywhere: this is a different rounding, not a copy.
         assert!(largest > 0.0);
+    }
+
+    /// The flow from a kept upstream pressure is the per-call law's, bit for bit, in every
+    /// region, reverse flow and zero or negative upstream pressures included.
+    #[test]
+    fn flow_from_a_kept_upstream_pressure_is_the_per_call_flow() {
+        let v = valves();
+        let mut regions = [0usize; 4];
+        for t in [250.0, 293.15] {
+            let law = FlowLaw::new(&v, t);
+            for p_up in [675e3, 400e3, 101_325.0, 0.0, -5.0] {
+                let from = FlowFrom::new(law, p_up);
+                for k in 0..=4000 {
+                    let p_down = 1.2 * p_up.max(1e3) * k as f64 / 4000.0;
+                    for q in [p_down, -p_down, f64::NAN] {
+                        let (a, b) = (from.mass_flow_kg_per_s(q), law.mass_flow_kg_per_s(p_up, q));
+                        assert!(a.to_bits() == b.to_bits(), "{p_up} -> {q}: {a} vs {b}");
+                    }
+                    let r = p_down / p_up;
+                    regions[usize::from(r > v.critical_pressure_ratio)
+                        + usize::from(r > v.laminar_pressure_ratio)
+                        + usize::from(r > 1.0)] += 1;
+                }
+            }
+        }
+        assert!(regions.iter().all(|&n| n > 10), "{regions:?}");
     }
 
     #[test]
