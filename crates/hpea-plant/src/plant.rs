@@ -307,8 +307,10 @@ struct Carried {
     out: Outputs,
     /// The joint held still: what the next step takes from its angle and speed (the same
     /// bits as this step's), with the gravity factor the next evaluation of
-    /// [`GravitySine::factor`] gives; `None` when it moves, at the start of a run of steps.
-    still: Option<FromAngle>,
+    /// [`GravitySine::factor`] gives, and whether the step that held it rested (locked, or
+    /// stuck by the stick test: [`Plant::rest_step`]); `None` when it moves, at the start
+    /// of a run of steps.
+    still: Option<(FromAngle, bool)>,
 }
 
 /// The simulated HPEA.
@@ -654,37 +656,14 @@ impl Plant {
         let dt = self.p.integration.dt_s;
         let st = c.state;
         let contact = if CONTACT { self.contact } else { None };
-        let (prescribed_omega, locked_at_rad, shut) = if CONSTRAINED {
-            (
-                self.prescribed_omega,
-                self.locked_at_rad,
-                self.inputs.shut_all_valves,
-            )
-        } else {
-            (None, None, false)
-        };
-        let (open1, open2) = if EXPLICIT {
-            let tm = st.time_s + 0.5 * dt;
-            let per = self.p.valves.pwm_period_s;
-            let (d_on, d_off) = self.switching_delays_s;
-            for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
-                if EVERY_STEP {
-                    cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
-                } else if !(tm < cached.1) {
-                    // (`tm >= until` or `tm` NaN: `until` is never NaN.)
-                    // Looked up at this valve's switching instants only: the same states as
-                    // a look-up at every step (`PwmValve::unchanged_before_s`).
-                    *cached = valve.states_until(tm, per, d_on, d_off);
-                }
-            }
-            (Some(c.switch_states[0].0), Some(c.switch_states[1].0))
+        let (prescribed_omega, locked_at_rad) = if CONSTRAINED {
+            (self.prescribed_omega, self.locked_at_rad)
         } else {
             (None, None)
         };
-        let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut);
-        let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut);
+        let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
         let at = match c.still {
-            Some(at) if !EVERY_STEP => at,
+            Some((at, _)) if !EVERY_STEP => at,
             _ => self.from_angle(
                 contact,
                 st.theta_rad,
@@ -698,23 +677,22 @@ impl Plant {
 
         // Rotational dynamics, eq. 1.
         let m = &self.p.mechanics;
-        // Eq. 2, `(r_p A_g)(P1 - P2)` as `RackAndPinion::torque_nm` computes it.
-        let tau_p = self.torque_per_pa_nm * (st.p1_pa - st.p2_pa);
         let tau_m = self.motor_torque_nm;
-        let (sin_theta, tau_g, tau_contact) = (at.sin_theta, at.tau_g, at.tau_contact);
-        // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
-        // another order).
-        let rest = tau_m + tau_p + tau_contact;
-        let net = rest - tau_g;
+        let (sin_theta, tau_g) = (at.sin_theta, at.tau_g);
+        let (tau_p, rest, net) = self.torques_nm(&st, &at);
         let w = st.omega_rad_per_s;
         let mut omega;
         let tau_f;
+        // Whether the joint rests: locked, or stuck by the stick test (`omega = 0`).
+        let rests;
         if let Some(w_p) = prescribed_omega {
             tau_f = 0.0;
             omega = w_p;
+            rests = false;
         } else if locked_at_rad.is_some() {
             tau_f = net;
             omega = 0.0;
+            rests = true;
         } else if w.abs() > m.zero_velocity_band_rad_per_s {
             tau_f = if w > 0.0 {
                 m.positive_kinetic_friction_nm
@@ -730,13 +708,11 @@ impl Plant {
             if omega * w < 0.0 {
                 omega = 0.0;
             }
+            rests = false;
         } else {
-            let breakaway = if net > 0.0 {
-                self.breakaway_nm.0
-            } else {
-                self.breakaway_nm.1
-            };
-            if net.abs() <= breakaway {
+            let breakaway = self.breakaway_nm(net);
+            rests = net.abs() <= breakaway;
+            if rests {
                 tau_f = net;
                 omega = 0.0;
             } else {
@@ -785,16 +761,109 @@ impl Plant {
             && !theta.is_nan();
         c.still = match (held, c.still) {
             (false, _) => None,
-            (true, Some(kept)) => Some(kept),
+            (true, Some((kept, _))) => Some((kept, rests)),
             (true, None) => {
                 let sin_theta = c.gravity_sine.factor(self.gravity_nm, theta);
-                Some(FromAngle {
-                    sin_theta,
-                    tau_g: self.gravity_nm * sin_theta,
-                    ..at
-                })
+                Some((
+                    FromAngle {
+                        sin_theta,
+                        tau_g: self.gravity_nm * sin_theta,
+                        ..at
+                    },
+                    rests,
+                ))
             }
         };
+    }
+
+    /// A step of a joint that rests (held still by a step that rested: locked, or stuck
+    /// by the stick test) while the lock or the stick test holds: the same as
+    /// [`Plant::step_carried`], which for it computes the same flows, pressures and
+    /// torques (`at` is what it takes from the angle), finds the lock or the stick test
+    /// holding again and so ends where it starts, which is where the step that rested
+    /// ended. Returns `false`, having changed nothing but the valves' looked-up states
+    /// (looked up again the same), when the stick test fails: that step is
+    /// [`Plant::step_carried`]'s. Writes no outputs.
+    #[inline(always)]
+    fn rest_step<const EXPLICIT: bool, const CONSTRAINED: bool>(
+        &self,
+        c: &mut Carried,
+        at: &FromAngle,
+    ) -> bool {
+        let st = c.state;
+        let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, false>(c);
+        let (_, _, net) = self.torques_nm(&st, at);
+        let locked = CONSTRAINED && self.locked_at_rad.is_some();
+        if !(locked || net.abs() <= self.breakaway_nm(net)) {
+            return false;
+        }
+        let [ch1, ch2] = at.chambers;
+        let g = self.filter_gain;
+        c.filtered.0 += g * (st.p1_pa - c.filtered.0);
+        c.filtered.1 += g * (st.p2_pa - c.filtered.1);
+        c.state = PlantState {
+            time_s: st.time_s + self.p.integration.dt_s,
+            p1_pa: ch1.pressure_pa(st.p1_pa, in1, out1),
+            p2_pa: ch2.pressure_pa(st.p2_pa, in2, out2),
+            ..st
+        };
+        true
+    }
+
+    /// The valves' states (explicit switching: looked up at their switching instants, or
+    /// at every step with `EVERY_STEP`) and the mass flows in and out of each chamber group
+    /// at the start of the step in `c` (CG1, CG2).
+    #[inline(always)]
+    fn valve_flows<const EXPLICIT: bool, const CONSTRAINED: bool, const EVERY_STEP: bool>(
+        &self,
+        c: &mut Carried,
+    ) -> [(f64, f64); 2] {
+        let st = c.state;
+        let shut = CONSTRAINED && self.inputs.shut_all_valves;
+        let (open1, open2) = if EXPLICIT {
+            let tm = st.time_s + 0.5 * self.p.integration.dt_s;
+            let per = self.p.valves.pwm_period_s;
+            let (d_on, d_off) = self.switching_delays_s;
+            for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
+                if EVERY_STEP {
+                    cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
+                } else if !(tm < cached.1) {
+                    // (`tm >= until` or `tm` NaN: `until` is never NaN.)
+                    // Looked up at this valve's switching instants only: the same states as
+                    // a look-up at every step (`PwmValve::unchanged_before_s`).
+                    *cached = valve.states_until(tm, per, d_on, d_off);
+                }
+            }
+            (Some(c.switch_states[0].0), Some(c.switch_states[1].0))
+        } else {
+            (None, None)
+        };
+        [
+            self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut),
+            self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut),
+        ]
+    }
+
+    /// The pneumatic torque (eq. 2, `(r_p A_g)(P1 - P2)` as `RackAndPinion::torque_nm`
+    /// computes it), the sum of eq. 1 without gravity and without friction
+    /// (`tau_m + tau_p + tau_contact`) and the net torque before friction (that sum less
+    /// gravity) at the start of the step `st`. Gravity last: its sine is the latest term of
+    /// the step (the sum is eq. 1's, in another order).
+    #[inline(always)]
+    fn torques_nm(&self, st: &PlantState, at: &FromAngle) -> (f64, f64, f64) {
+        let tau_p = self.torque_per_pa_nm * (st.p1_pa - st.p2_pa);
+        let rest = self.motor_torque_nm + tau_p + at.tau_contact;
+        (tau_p, rest, rest - at.tau_g)
+    }
+
+    /// The Karnopp breakaway torque for a net torque `net_nm` (of its sign).
+    #[inline(always)]
+    fn breakaway_nm(&self, net_nm: f64) -> f64 {
+        if net_nm > 0.0 {
+            self.breakaway_nm.0
+        } else {
+            self.breakaway_nm.1
+        }
     }
 
     /// What a step at `theta_rad` and `omega_rad_per_s` takes from them alone: the
@@ -855,9 +924,20 @@ impl Plant {
         };
         let mut largest = f64::NEG_INFINITY;
         // The outputs are those of the last step: the others do not write them.
-        for _ in 1..n {
+        let mut k = 1;
+        while k < n {
             largest = larger(largest, c.state.theta_rad);
+            if let (Some((at, true)), false) = (c.still, EVERY_STEP) {
+                // Resting: the steps start at the same angle, which `largest` holds.
+                while k < n && self.rest_step::<EXPLICIT, CONSTRAINED>(&mut c, &at) {
+                    k += 1;
+                }
+                if k == n {
+                    break;
+                }
+            }
             self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false>(&mut c);
+            k += 1;
         }
         if n > 0 {
             largest = larger(largest, c.state.theta_rad);
