@@ -664,7 +664,7 @@ impl Plant {
         let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
         let at = match c.still {
             Some((at, _)) if !EVERY_STEP => at,
-            _ => self.from_angle(
+            _ => self.at_angle(
                 contact,
                 st.theta_rad,
                 st.omega_rad_per_s,
@@ -825,10 +825,11 @@ impl Plant {
             let per = self.p.valves.pwm_period_s;
             let (d_on, d_off) = self.switching_delays_s;
             for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
+                // False for `tm >= until` and for a NaN `tm` (`until` is never NaN).
+                let holds = tm < cached.1;
                 if EVERY_STEP {
                     cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
-                } else if !(tm < cached.1) {
-                    // (`tm >= until` or `tm` NaN: `until` is never NaN.)
+                } else if !holds {
                     // Looked up at this valve's switching instants only: the same states as
                     // a look-up at every step (`PwmValve::unchanged_before_s`).
                     *cached = valve.states_until(tm, per, d_on, d_off);
@@ -871,7 +872,7 @@ impl Plant {
     /// evaluation of [`GravitySine::factor`]) and torque of eq. 10, the contact's force
     /// and torque (`-F d_i`; without a contact 0 and `-0`).
     #[inline(always)]
-    fn from_angle(
+    fn at_angle(
         &self,
         contact: Option<JointContact>,
         theta_rad: f64,
