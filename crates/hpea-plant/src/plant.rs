@@ -308,8 +308,9 @@ struct Carried {
     /// The joint held still: what the next step takes from its angle and speed (the same
     /// bits as this step's), with the gravity factor the next evaluation of
     /// [`GravitySine::factor`] gives, and whether the step that held it rested (locked, or
-    /// stuck by the stick test: [`Plant::rest_step`]); `None` when it moves, at the start
-    /// of a run of steps.
+    /// stuck by the stick test: [`Plant::rest_step`]); `None` when it moves. The inputs
+    /// ([`Plant::set_inputs`]) change neither: what the angle gives does not depend on them,
+    /// and the stick test is made at every step with the torques of that step.
     still: Option<(FromAngle, bool)>,
 }
 
@@ -364,6 +365,10 @@ pub struct Plant {
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
     out: Outputs,
+    /// [`Carried`]'s `still` from one run of steps to the next; `None` after anything that
+    /// changes what it holds or how the joint rests ([`Plant::lock`],
+    /// [`Plant::prescribe_motion`], [`Plant::set_contact`]).
+    still: Option<(FromAngle, bool)>,
 }
 
 impl Plant {
@@ -483,6 +488,7 @@ impl Plant {
             prescribed_omega: None,
             contact: None,
             out: Outputs::default(),
+            still: None,
             p: params.clone(),
         })
     }
@@ -528,6 +534,7 @@ impl Plant {
             self.state.omega_rad_per_s = 0.0;
         }
         self.locked_at_rad = theta_rad;
+        self.still = None;
         Ok(())
     }
 
@@ -537,11 +544,13 @@ impl Plant {
     pub fn prescribe_motion(&mut self, omega_rad_per_s: Option<f64>) {
         self.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
         self.locked_at_rad = None;
+        self.still = None;
     }
 
     /// Places a constrained head against the link (`None` removes it).
     pub fn set_contact(&mut self, contact: Option<JointContact>) {
         self.contact = contact;
+        self.still = None;
     }
 
     /// Applies new commands and starts a PWM period now (the controller calls this at each
@@ -901,12 +910,27 @@ impl Plant {
         }
     }
 
+    /// [`Plant::run_inline`] behind a call (runs of many steps).
+    #[inline(never)]
+    fn run<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP>(n)
+    }
+
     /// `n` steps of the form `step_carried` takes with these constants, the state carried
     /// from one step to the next in locals (registers) and stored once at the end; returns
     /// the largest link angle at the start of a step (NaN ignored, of equal ones the first,
-    /// `-inf` for `n = 0`).
-    #[inline(never)]
-    fn run<
+    /// `-inf` for `n = 0`). Inlined where `n` is 1 ([`Plant::step`]): what a step leaves
+    /// unchanged is then not copied.
+    #[inline(always)]
+    fn run_inline<
         const EXPLICIT: bool,
         const CONTACT: bool,
         const CONSTRAINED: bool,
@@ -921,7 +945,7 @@ impl Plant {
             gravity_sine: self.gravity_sine,
             switch_states: self.switch_states,
             out: self.out,
-            still: None,
+            still: self.still,
         };
         let mut largest = f64::NEG_INFINITY;
         // The outputs are those of the last step: the others do not write them.
@@ -950,42 +974,61 @@ impl Plant {
             gravity_sine,
             switch_states,
             out,
-            still: _,
+            still,
         } = c;
         (self.state, self.filtered, self.gravity_sine) = (state, filtered, gravity_sine);
-        (self.switch_states, self.out) = (switch_states, out);
+        (self.switch_states, self.out, self.still) = (switch_states, out, still);
         largest
     }
 
-    /// `n` steps in the form that what holds now allows (chosen once for all of them: the
-    /// inputs, the contact, a lock or a prescribed motion change only between runs);
-    /// returns what [`Plant::run`] returns.
-    fn steps(&mut self, n: usize) -> f64 {
+    /// `n` steps (one with `ONE`, inlined) in the form that what holds now allows (chosen
+    /// once for all of them: the inputs, the contact, a lock or a prescribed motion change
+    /// only between runs); returns what [`Plant::run`] returns.
+    #[inline(always)]
+    fn steps<const ONE: bool>(&mut self, n: usize) -> f64 {
         let explicit = matches!(self.p.valves.switching, Switching::Explicit { .. });
         let contact = self.contact.is_some();
         let constrained = self.prescribed_omega.is_some()
             || self.locked_at_rad.is_some()
             || self.inputs.shut_all_valves;
         match (explicit, contact, constrained) {
-            (false, false, false) => self.run::<false, false, false, false>(n),
-            (false, false, true) => self.run::<false, false, true, false>(n),
-            (false, true, false) => self.run::<false, true, false, false>(n),
-            (false, true, true) => self.run::<false, true, true, false>(n),
-            (true, false, false) => self.run::<true, false, false, false>(n),
-            (true, false, true) => self.run::<true, false, true, false>(n),
-            (true, true, false) => self.run::<true, true, false, false>(n),
-            (true, true, true) => self.run::<true, true, true, false>(n),
+            (false, false, false) => self.run_as::<false, false, false, ONE>(n),
+            (false, false, true) => self.run_as::<false, false, true, ONE>(n),
+            (false, true, false) => self.run_as::<false, true, false, ONE>(n),
+            (false, true, true) => self.run_as::<false, true, true, ONE>(n),
+            (true, false, false) => self.run_as::<true, false, false, ONE>(n),
+            (true, false, true) => self.run_as::<true, false, true, ONE>(n),
+            (true, true, false) => self.run_as::<true, true, false, ONE>(n),
+            (true, true, true) => self.run_as::<true, true, true, ONE>(n),
+        }
+    }
+
+    /// [`Plant::run`], or with `ONE` one step inlined.
+    #[inline(always)]
+    fn run_as<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const ONE: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        if ONE {
+            self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, false>(1)
+        } else {
+            self.run::<EXPLICIT, CONTACT, CONSTRAINED, false>(n)
         }
     }
 
     /// One integration step.
     pub fn step(&mut self) {
-        self.steps(1);
+        self.steps::<true>(1);
     }
 
     /// Advances `n` steps and checks that the state is finite.
     pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
-        self.steps(n);
+        self.steps::<false>(n);
         self.check_finite()
     }
 
@@ -994,7 +1037,7 @@ impl Plant {
     /// `-inf` for `n = 0`). The full model's approach uses it to tell the periods in which
     /// a contact could have acted from those in which it could not.
     pub fn advance_watching_angle(&mut self, n: usize) -> Result<f64, PlantError> {
-        let largest = self.steps(n);
+        let largest = self.steps::<false>(n);
         self.check_finite().map(|()| largest)
     }
 
