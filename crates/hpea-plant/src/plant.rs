@@ -646,7 +646,11 @@ impl Plant {
     ///   step instead of at their switching instants only (the same states,
     ///   [`PwmValve::states_until`]), what the angle gives computed at every step;
     /// * `OUTPUTS`: the step writes its [`Outputs`] (the last step of a run; the others'
-    ///   are overwritten unread).
+    ///   are overwritten unread);
+    /// * `HOLD`: whether the held-still cache is used and kept (runs of steps); without
+    ///   (single steps, [`Plant::step`], which the full model's impacts take one by one
+    ///   while the joint moves) the step takes everything from the angle and leaves the
+    ///   cache empty.
     ///
     /// Every form does the same floating-point operations in the same order for the cases
     /// it covers, so each gives the same bits as the long form (`CONTACT`, `CONSTRAINED`
@@ -658,6 +662,7 @@ impl Plant {
         const CONSTRAINED: bool,
         const EVERY_STEP: bool,
         const OUTPUTS: bool,
+        const HOLD: bool,
     >(
         &self,
         c: &mut Carried,
@@ -672,7 +677,7 @@ impl Plant {
         };
         let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
         let at = match c.still {
-            Some((at, _)) if !EVERY_STEP => at,
+            Some((at, _)) if HOLD && !EVERY_STEP => at,
             _ => self.at_angle(
                 contact,
                 st.theta_rad,
@@ -760,6 +765,10 @@ impl Plant {
                 mdot_cg2_kg_per_s: in2 - out2,
                 contact_force_n: at.contact_force,
             };
+        }
+        if !HOLD {
+            c.still = None;
+            return;
         }
         // Held still: the next step starts at this step's angle and speed (the same bits),
         // so it takes the same from them, but for the gravity factor, whose next
@@ -921,20 +930,20 @@ impl Plant {
         &mut self,
         n: usize,
     ) -> f64 {
-        self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP>(n)
+        self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(n)
     }
 
     /// `n` steps of the form `step_carried` takes with these constants, the state carried
     /// from one step to the next in locals (registers) and stored once at the end; returns
     /// the largest link angle at the start of a step (NaN ignored, of equal ones the first,
-    /// `-inf` for `n = 0`). Inlined where `n` is 1 ([`Plant::step`]): what a step leaves
-    /// unchanged is then not copied.
+    /// `-inf` for `n = 0`). Inlined where `n` is 1 ([`Plant::step`], without `HOLD`).
     #[inline(always)]
     fn run_inline<
         const EXPLICIT: bool,
         const CONTACT: bool,
         const CONSTRAINED: bool,
         const EVERY_STEP: bool,
+        const HOLD: bool,
     >(
         &mut self,
         n: usize,
@@ -961,12 +970,12 @@ impl Plant {
                     break;
                 }
             }
-            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false>(&mut c);
+            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false, true>(&mut c);
             k += 1;
         }
         if n > 0 {
             largest = larger(largest, c.state.theta_rad);
-            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(&mut c);
+            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true, HOLD>(&mut c);
         }
         let Carried {
             state,
@@ -1015,7 +1024,7 @@ impl Plant {
         n: usize,
     ) -> f64 {
         if ONE {
-            self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, false>(1)
+            self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, false, false>(1)
         } else {
             self.run::<EXPLICIT, CONTACT, CONSTRAINED, false>(n)
         }
