@@ -314,9 +314,11 @@ struct Carried {
     still: Option<(FromAngle, bool)>,
 }
 
-/// The simulated HPEA.
+/// The plant's parameters, what is computed from them, and what the caller sets between
+/// runs of steps (inputs, valve commands, lock, prescribed motion, contact): what a step
+/// reads and does not change.
 #[derive(Debug, Clone)]
-pub struct Plant {
+struct Model {
     p: PlantParams,
     /// The cylinders' geometry (eqs. 2, 7), computed once.
     geometry: hpea_pneumatics::RackAndPinion,
@@ -331,8 +333,6 @@ pub struct Plant {
     chamber: ChamberLaw,
     /// `d_p m_p g` of eq. 10, so that the gravity torque is `gravity_nm * sin(theta)`.
     gravity_nm: f64,
-    /// The sine of eq. 10 near the last anchor angle.
-    gravity_sine: GravitySine,
     inertia_kg_m2: f64,
     /// `dt / I_total`: the step's change of `omega` per newton metre of net torque.
     dt_per_inertia_s_per_kg_m2: f64,
@@ -346,8 +346,6 @@ pub struct Plant {
     encoder_step_rad: f64,
     motor: MotorMap,
     noise: Option<(ChaCha8Rng, Normal<f64>)>,
-    state: PlantState,
-    filtered: (f64, f64),
     inputs: Inputs,
     /// The motor torque of `inputs` (eq. 9, within the peak torque): constant between two
     /// commands, so computed when they are set.
@@ -357,18 +355,18 @@ pub struct Plant {
     valves: [PwmValve; 2],
     /// Explicit switching: the opening and closing delays (zero for averaged switching).
     switching_delays_s: (f64, f64),
-    /// Explicit switching: per chamber group (CG1, CG2), its valves' states (supply,
-    /// exhaust) at the last look-up and the step-midpoint time before which they hold
-    /// ([`PwmValve::unchanged_before_s`]); `-inf` after a new command.
-    switch_states: [SwitchStates; 2],
     locked_at_rad: Option<f64>,
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
-    out: Outputs,
-    /// [`Carried`]'s `still` from one run of steps to the next; `None` after anything that
-    /// changes what it holds or how the joint rests ([`Plant::lock`],
-    /// [`Plant::prescribe_motion`], [`Plant::set_contact`]).
-    still: Option<(FromAngle, bool)>,
+}
+
+/// The simulated HPEA.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// What a step reads.
+    m: Model,
+    /// What a step changes (a run of steps keeps it in locals).
+    c: Carried,
 }
 
 impl Plant {
@@ -428,7 +426,7 @@ impl Plant {
         let dt = params.integration.dt_s;
         let motor = MotorMap::new(&params.motor.calibration_v_nm)?;
         let mech = &params.mechanics;
-        Ok(Plant {
+        let m = Model {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
             supply_flow: FlowFrom::new(
@@ -448,7 +446,6 @@ impl Plant {
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
-            gravity_sine: GravitySine::new(theta0_rad),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
             breakaway_nm: (
@@ -464,14 +461,6 @@ impl Plant {
                 .clamp(-params.motor.peak_torque_nm, params.motor.peak_torque_nm),
             motor,
             noise,
-            state: PlantState {
-                time_s: 0.0,
-                theta_rad: theta0_rad,
-                omega_rad_per_s: 0.0,
-                p1_pa,
-                p2_pa,
-            },
-            filtered: (p1_pa, p2_pa),
             inputs: Inputs::default(),
             // Before the first command the valves are as `Inputs::default()` says: supply
             // shut, exhaust open (duty 0).
@@ -483,46 +472,58 @@ impl Plant {
                     closing_delay_s,
                 } => (opening_delay_s, closing_delay_s),
             },
-            switch_states: [((false, false), f64::NEG_INFINITY); 2],
             locked_at_rad: None,
             prescribed_omega: None,
             contact: None,
+            p: params.clone(),
+        };
+        let c = Carried {
+            state: PlantState {
+                time_s: 0.0,
+                theta_rad: theta0_rad,
+                omega_rad_per_s: 0.0,
+                p1_pa,
+                p2_pa,
+            },
+            filtered: (p1_pa, p2_pa),
+            gravity_sine: GravitySine::new(theta0_rad),
+            switch_states: [((false, false), f64::NEG_INFINITY); 2],
             out: Outputs::default(),
             still: None,
-            p: params.clone(),
-        })
+        };
+        Ok(Plant { m, c })
     }
 
     /// The parameters.
     pub fn params(&self) -> &PlantParams {
-        &self.p
+        &self.m.p
     }
 
     /// The true state.
     pub fn state(&self) -> &PlantState {
-        &self.state
+        &self.c.state
     }
 
     /// Torques and flows of the last step.
     pub fn outputs(&self) -> &Outputs {
-        &self.out
+        &self.c.out
     }
 
     /// `A_g` from the cylinder geometry.
     pub fn chamber_area_m2(&self) -> f64 {
-        self.geometry.chamber_area_m2
+        self.m.geometry.chamber_area_m2
     }
 
     /// `I_total` with the configured payload.
     pub fn inertia_kg_m2(&self) -> f64 {
-        self.inertia_kg_m2
+        self.m.inertia_kg_m2
     }
 
     /// Holds the arm at `theta_rad` (the identification and pressure-tuning set-up of
     /// section VIII-A/B: "the arm fixed at 90 deg"); `None` releases it.
     pub fn lock(&mut self, theta_rad: Option<f64>) -> Result<(), PlantError> {
         if let Some(th) = theta_rad {
-            let (lo, hi) = self.limits_rad;
+            let (lo, hi) = self.m.limits_rad;
             if !(th.is_finite() && th >= lo && th <= hi) {
                 return Err(PlantError::invalid(
                     "locked angle",
@@ -530,11 +531,11 @@ impl Plant {
                     &format!("within the stroke, [{lo:.4}, {hi:.4}] rad"),
                 ));
             }
-            self.state.theta_rad = th;
-            self.state.omega_rad_per_s = 0.0;
+            self.c.state.theta_rad = th;
+            self.c.state.omega_rad_per_s = 0.0;
         }
-        self.locked_at_rad = theta_rad;
-        self.still = None;
+        self.m.locked_at_rad = theta_rad;
+        self.c.still = None;
         Ok(())
     }
 
@@ -542,15 +543,15 @@ impl Plant {
     /// change, eq. 6; the dynamics of eq. 1 are overridden), or releases it with `None`.
     /// Used by the locked-valve air-stiffness test.
     pub fn prescribe_motion(&mut self, omega_rad_per_s: Option<f64>) {
-        self.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
-        self.locked_at_rad = None;
-        self.still = None;
+        self.m.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
+        self.m.locked_at_rad = None;
+        self.c.still = None;
     }
 
     /// Places a constrained head against the link (`None` removes it).
     pub fn set_contact(&mut self, contact: Option<JointContact>) {
-        self.contact = contact;
-        self.still = None;
+        self.m.contact = contact;
+        self.c.still = None;
     }
 
     /// Applies new commands and starts a PWM period now (the controller calls this at each
@@ -559,8 +560,8 @@ impl Plant {
     /// is taken as 0 (supply shut, exhaust open) and a NaN motor command as 0 V.
     pub fn set_inputs(&mut self, inputs: Inputs) {
         let clip = |u: f64| if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
-        let lim = self.p.motor.command_limit_v;
-        self.inputs = Inputs {
+        let lim = self.m.p.motor.command_limit_v;
+        self.m.inputs = Inputs {
             shut_all_valves: inputs.shut_all_valves,
             duty_cg1: clip(inputs.duty_cg1),
             duty_cg2: clip(inputs.duty_cg2),
@@ -570,45 +571,190 @@ impl Plant {
                 inputs.motor_command_v.clamp(-lim, lim)
             },
         };
-        self.motor_torque_nm = self
-            .motor
-            .torque_nm(self.inputs.motor_command_v)
-            .clamp(-self.p.motor.peak_torque_nm, self.p.motor.peak_torque_nm);
-        let t = self.state.time_s;
-        self.valves[0].start_period(t, self.inputs.duty_cg1);
-        self.valves[1].start_period(t, self.inputs.duty_cg2);
-        for cached in &mut self.switch_states {
+        self.m.motor_torque_nm = self.m.motor.torque_nm(self.m.inputs.motor_command_v).clamp(
+            -self.m.p.motor.peak_torque_nm,
+            self.m.p.motor.peak_torque_nm,
+        );
+        let t = self.c.state.time_s;
+        self.m.valves[0].start_period(t, self.m.inputs.duty_cg1);
+        self.m.valves[1].start_period(t, self.m.inputs.duty_cg2);
+        for cached in &mut self.c.switch_states {
             cached.1 = f64::NEG_INFINITY;
         }
     }
 
     /// The inputs in force.
     pub fn inputs(&self) -> &Inputs {
-        &self.inputs
+        &self.m.inputs
     }
 
     /// Reads the sensors: encoder quantised to whole counts, pressures through the 95 Hz
     /// filter plus optional noise (`sensors.pressure_noise_pa`, seeded) and quantisation
     /// (`sensors.pressure_resolution_pa`).
     pub fn sense(&mut self) -> Sensed {
-        let q = self.encoder_step_rad;
-        let (mut p1, mut p2) = self.filtered;
-        if let Some((rng, normal)) = self.noise.as_mut() {
+        let q = self.m.encoder_step_rad;
+        let (mut p1, mut p2) = self.c.filtered;
+        if let Some((rng, normal)) = self.m.noise.as_mut() {
             p1 += normal.sample(rng);
             p2 += normal.sample(rng);
         }
-        let res = self.p.sensors.pressure_resolution_pa;
+        let res = self.m.p.sensors.pressure_resolution_pa;
         if res > 0.0 {
             p1 = (p1 / res).round() * res;
             p2 = (p2 / res).round() * res;
         }
         Sensed {
-            theta_rad: (self.state.theta_rad / q).round() * q,
+            theta_rad: (self.c.state.theta_rad / q).round() * q,
             p1_pa: p1,
             p2_pa: p2,
         }
     }
 
+    /// [`Plant::run_on`] on a local copy of what the steps change, behind a call (runs of
+    /// many steps).
+    #[inline(never)]
+    fn run<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        let mut c = self.c;
+        let largest =
+            Self::run_on::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(&self.m, &mut c, n);
+        self.c = c;
+        largest
+    }
+
+    /// `n` steps of the form `step_carried` takes with these constants on `c` (a local copy
+    /// for runs of steps, whose state then stays in registers; the plant's own for a single
+    /// step, which then writes only what it changes); returns the largest link angle at the
+    /// start of a step (NaN ignored, of equal ones the first, `-inf` for `n = 0`).
+    #[inline(always)]
+    fn run_on<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+        const HOLD: bool,
+    >(
+        m: &Model,
+        c: &mut Carried,
+        n: usize,
+    ) -> f64 {
+        let mut largest = f64::NEG_INFINITY;
+        // The outputs are those of the last step: the others do not write them.
+        let mut k = 1;
+        while k < n {
+            largest = larger(largest, c.state.theta_rad);
+            if let (Some((at, true)), false) = (c.still, EVERY_STEP) {
+                // Resting: the steps start at the same angle, which `largest` holds.
+                while k < n && m.rest_step::<EXPLICIT, CONSTRAINED>(c, &at) {
+                    k += 1;
+                }
+                if k == n {
+                    break;
+                }
+            }
+            m.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false, true>(c);
+            k += 1;
+        }
+        if n > 0 {
+            largest = larger(largest, c.state.theta_rad);
+            m.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true, HOLD>(c);
+        }
+        largest
+    }
+
+    /// `n` steps (one with `ONE`, inlined) in the form that what holds now allows (chosen
+    /// once for all of them: the inputs, the contact, a lock or a prescribed motion change
+    /// only between runs); returns what [`Plant::run`] returns.
+    #[inline(always)]
+    fn steps<const ONE: bool>(&mut self, n: usize) -> f64 {
+        let explicit = matches!(self.m.p.valves.switching, Switching::Explicit { .. });
+        let contact = self.m.contact.is_some();
+        let constrained = self.m.prescribed_omega.is_some()
+            || self.m.locked_at_rad.is_some()
+            || self.m.inputs.shut_all_valves;
+        match (explicit, contact, constrained) {
+            (false, false, false) => self.run_as::<false, false, false, ONE>(n),
+            (false, false, true) => self.run_as::<false, false, true, ONE>(n),
+            (false, true, false) => self.run_as::<false, true, false, ONE>(n),
+            (false, true, true) => self.run_as::<false, true, true, ONE>(n),
+            (true, false, false) => self.run_as::<true, false, false, ONE>(n),
+            (true, false, true) => self.run_as::<true, false, true, ONE>(n),
+            (true, true, false) => self.run_as::<true, true, false, ONE>(n),
+            (true, true, true) => self.run_as::<true, true, true, ONE>(n),
+        }
+    }
+
+    /// [`Plant::run`], or with `ONE` one step inlined.
+    #[inline(always)]
+    fn run_as<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const ONE: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        if ONE {
+            Self::run_on::<EXPLICIT, CONTACT, CONSTRAINED, false, false>(&self.m, &mut self.c, 1)
+        } else {
+            self.run::<EXPLICIT, CONTACT, CONSTRAINED, false>(n)
+        }
+    }
+
+    /// One integration step.
+    pub fn step(&mut self) {
+        self.steps::<true>(1);
+    }
+
+    /// Advances `n` steps and checks that the state is finite.
+    pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
+        self.steps::<false>(n);
+        self.check_finite()
+    }
+
+    /// Advances `n` steps as [`Plant::advance`] does and returns the largest link angle at
+    /// the start of a step (the angle each step's contact law sees; NaN angles ignored,
+    /// `-inf` for `n = 0`). The full model's approach uses it to tell the periods in which
+    /// a contact could have acted from those in which it could not.
+    pub fn advance_watching_angle(&mut self, n: usize) -> Result<f64, PlantError> {
+        let largest = self.steps::<false>(n);
+        self.check_finite().map(|()| largest)
+    }
+
+    /// The error of a state that is not finite.
+    fn check_finite(&self) -> Result<(), PlantError> {
+        let s = self.c.state;
+        if [s.theta_rad, s.omega_rad_per_s, s.p1_pa, s.p2_pa]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            Ok(())
+        } else {
+            Err(PlantError::NonFinite {
+                time_s: s.time_s,
+                theta_rad: s.theta_rad,
+                omega_rad_per_s: s.omega_rad_per_s,
+                p1_pa: s.p1_pa,
+                p2_pa: s.p2_pa,
+            })
+        }
+    }
+
+    /// The motor's calibration map (the controller inverts a copy of it, eq. 18).
+    pub fn motor_map(&self) -> &MotorMap {
+        &self.m.motor
+    }
+}
+
+impl Model {
     /// Net mass flow into a chamber group at pressure `p` with supply duty `u`, valves
     /// averaged or explicitly switched (`open` = supply, exhaust states), or none with every
     /// valve shut (`shut`).
@@ -918,161 +1064,6 @@ impl Plant {
             tau_contact: -contact_force * contact.map_or(0.0, |c| c.distance_m),
         }
     }
-
-    /// [`Plant::run_inline`] behind a call (runs of many steps).
-    #[inline(never)]
-    fn run<
-        const EXPLICIT: bool,
-        const CONTACT: bool,
-        const CONSTRAINED: bool,
-        const EVERY_STEP: bool,
-    >(
-        &mut self,
-        n: usize,
-    ) -> f64 {
-        self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(n)
-    }
-
-    /// `n` steps of the form `step_carried` takes with these constants, the state carried
-    /// from one step to the next in locals (registers) and stored once at the end; returns
-    /// the largest link angle at the start of a step (NaN ignored, of equal ones the first,
-    /// `-inf` for `n = 0`). Inlined where `n` is 1 ([`Plant::step`], without `HOLD`).
-    #[inline(always)]
-    fn run_inline<
-        const EXPLICIT: bool,
-        const CONTACT: bool,
-        const CONSTRAINED: bool,
-        const EVERY_STEP: bool,
-        const HOLD: bool,
-    >(
-        &mut self,
-        n: usize,
-    ) -> f64 {
-        let mut c = Carried {
-            state: self.state,
-            filtered: self.filtered,
-            gravity_sine: self.gravity_sine,
-            switch_states: self.switch_states,
-            out: self.out,
-            still: self.still,
-        };
-        let mut largest = f64::NEG_INFINITY;
-        // The outputs are those of the last step: the others do not write them.
-        let mut k = 1;
-        while k < n {
-            largest = larger(largest, c.state.theta_rad);
-            if let (Some((at, true)), false) = (c.still, EVERY_STEP) {
-                // Resting: the steps start at the same angle, which `largest` holds.
-                while k < n && self.rest_step::<EXPLICIT, CONSTRAINED>(&mut c, &at) {
-                    k += 1;
-                }
-                if k == n {
-                    break;
-                }
-            }
-            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false, true>(&mut c);
-            k += 1;
-        }
-        if n > 0 {
-            largest = larger(largest, c.state.theta_rad);
-            self.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true, HOLD>(&mut c);
-        }
-        let Carried {
-            state,
-            filtered,
-            gravity_sine,
-            switch_states,
-            out,
-            still,
-        } = c;
-        (self.state, self.filtered, self.gravity_sine) = (state, filtered, gravity_sine);
-        (self.switch_states, self.out, self.still) = (switch_states, out, still);
-        largest
-    }
-
-    /// `n` steps (one with `ONE`, inlined) in the form that what holds now allows (chosen
-    /// once for all of them: the inputs, the contact, a lock or a prescribed motion change
-    /// only between runs); returns what [`Plant::run`] returns.
-    #[inline(always)]
-    fn steps<const ONE: bool>(&mut self, n: usize) -> f64 {
-        let explicit = matches!(self.p.valves.switching, Switching::Explicit { .. });
-        let contact = self.contact.is_some();
-        let constrained = self.prescribed_omega.is_some()
-            || self.locked_at_rad.is_some()
-            || self.inputs.shut_all_valves;
-        match (explicit, contact, constrained) {
-            (false, false, false) => self.run_as::<false, false, false, ONE>(n),
-            (false, false, true) => self.run_as::<false, false, true, ONE>(n),
-            (false, true, false) => self.run_as::<false, true, false, ONE>(n),
-            (false, true, true) => self.run_as::<false, true, true, ONE>(n),
-            (true, false, false) => self.run_as::<true, false, false, ONE>(n),
-            (true, false, true) => self.run_as::<true, false, true, ONE>(n),
-            (true, true, false) => self.run_as::<true, true, false, ONE>(n),
-            (true, true, true) => self.run_as::<true, true, true, ONE>(n),
-        }
-    }
-
-    /// [`Plant::run`], or with `ONE` one step inlined.
-    #[inline(always)]
-    fn run_as<
-        const EXPLICIT: bool,
-        const CONTACT: bool,
-        const CONSTRAINED: bool,
-        const ONE: bool,
-    >(
-        &mut self,
-        n: usize,
-    ) -> f64 {
-        if ONE {
-            self.run_inline::<EXPLICIT, CONTACT, CONSTRAINED, false, false>(1)
-        } else {
-            self.run::<EXPLICIT, CONTACT, CONSTRAINED, false>(n)
-        }
-    }
-
-    /// One integration step.
-    pub fn step(&mut self) {
-        self.steps::<true>(1);
-    }
-
-    /// Advances `n` steps and checks that the state is finite.
-    pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
-        self.steps::<false>(n);
-        self.check_finite()
-    }
-
-    /// Advances `n` steps as [`Plant::advance`] does and returns the largest link angle at
-    /// the start of a step (the angle each step's contact law sees; NaN angles ignored,
-    /// `-inf` for `n = 0`). The full model's approach uses it to tell the periods in which
-    /// a contact could have acted from those in which it could not.
-    pub fn advance_watching_angle(&mut self, n: usize) -> Result<f64, PlantError> {
-        let largest = self.steps::<false>(n);
-        self.check_finite().map(|()| largest)
-    }
-
-    /// The error of a state that is not finite.
-    fn check_finite(&self) -> Result<(), PlantError> {
-        let s = self.state;
-        if [s.theta_rad, s.omega_rad_per_s, s.p1_pa, s.p2_pa]
-            .iter()
-            .all(|v| v.is_finite())
-        {
-            Ok(())
-        } else {
-            Err(PlantError::NonFinite {
-                time_s: s.time_s,
-                theta_rad: s.theta_rad,
-                omega_rad_per_s: s.omega_rad_per_s,
-                p1_pa: s.p1_pa,
-                p2_pa: s.p2_pa,
-            })
-        }
-    }
-
-    /// The motor's calibration map (the controller inverts a copy of it, eq. 18).
-    pub fn motor_map(&self) -> &MotorMap {
-        &self.motor
-    }
 }
 
 #[cfg(test)]
@@ -1084,7 +1075,7 @@ mod tests {
     /// The long form of a step: every case (contact, lock, prescribed motion, shut
     /// valves) tested at the step, the valves' states looked up at every step.
     fn long_step(plant: &mut Plant) -> f64 {
-        if matches!(plant.p.valves.switching, Switching::Explicit { .. }) {
+        if matches!(plant.m.p.valves.switching, Switching::Explicit { .. }) {
             plant.run::<true, true, true, true>(1)
         } else {
             plant.run::<false, true, true, true>(1)
@@ -1093,15 +1084,15 @@ mod tests {
 
     /// Everything a step hands on, as bits: the state, the filters and the outputs.
     fn bits(plant: &Plant) -> Vec<u64> {
-        let (s, o) = (plant.state, plant.out);
+        let (s, o) = (plant.c.state, plant.c.out);
         [
             s.time_s,
             s.theta_rad,
             s.omega_rad_per_s,
             s.p1_pa,
             s.p2_pa,
-            plant.filtered.0,
-            plant.filtered.1,
+            plant.c.filtered.0,
+            plant.c.filtered.1,
             o.pneumatic_torque_nm,
             o.motor_torque_nm,
             o.gravity_torque_nm,
@@ -1196,7 +1187,7 @@ mod tests {
                             }
                         };
                         if k % 7 == 3 {
-                            let theta = fast.state.theta_rad;
+                            let theta = fast.c.state.theta_rad;
                             // A head in a quarter of the runs only (it stops the arm).
                             let placed = (k / 25) % 4 == 3 && rng.random_range(0..3) > 0;
                             let contact = placed.then(|| JointContact {
@@ -1213,7 +1204,7 @@ mod tests {
                         }
                         match rng.random_range(0..40) {
                             0 => {
-                                let th = fast.state.theta_rad.clamp(lo, hi);
+                                let th = fast.c.state.theta_rad.clamp(lo, hi);
                                 fast.lock(Some(th)).unwrap();
                                 long.lock(Some(th)).unwrap();
                             }
@@ -1247,16 +1238,16 @@ mod tests {
                         };
                         let mut largest_long = f64::NEG_INFINITY;
                         for _ in 0..n {
-                            let before = long.state;
+                            let before = long.c.state;
                             largest_long = super::larger(largest_long, long_step(&mut long));
                             held_steps += usize::from(
-                                long.state.theta_rad.to_bits() == before.theta_rad.to_bits()
-                                    && long.state.omega_rad_per_s.to_bits()
+                                long.c.state.theta_rad.to_bits() == before.theta_rad.to_bits()
+                                    && long.c.state.omega_rad_per_s.to_bits()
                                         == before.omega_rad_per_s.to_bits(),
                             );
-                            contact_force_seen |= long.out.contact_force_n > 0.0;
-                            limits_seen.0 |= long.state.theta_rad == lo;
-                            limits_seen.1 |= long.state.theta_rad == hi;
+                            contact_force_seen |= long.c.out.contact_force_n > 0.0;
+                            limits_seen.0 |= long.c.state.theta_rad == lo;
+                            limits_seen.1 |= long.c.state.theta_rad == hi;
                         }
                         steps_checked += n;
                         assert_eq!(
