@@ -23,7 +23,7 @@ use rand_distr::{Distribution, Normal};
 use crate::error::PlantError;
 use crate::motor::MotorMap;
 use crate::params::{PlantParams, Switching, Thermodynamics, GRAVITY_M_PER_S2};
-use crate::valve::{FlowLaw, PwmValve};
+use crate::valve::{FlowFrom, FlowLaw, PwmValve};
 
 /// What the controller commands: supply-valve duties (the exhaust valves get `1 - u`) and
 /// the motor amplifier command.
@@ -238,45 +238,114 @@ impl ChamberLaw {
         }
     }
 
-    /// The pressure one step on, from the pressure `p`, the volume `v`, its rate `v_dot`
-    /// and the mass flows in and out.
+    /// The factors of the step at the volume `v` and its rate `v_dot`
+    /// ([`ChamberStep::pressure_pa`] takes the pressure and the flows).
     #[inline(always)]
-    fn euler_step(&self, p: f64, v: f64, v_dot: f64, m_in: f64, m_out: f64) -> f64 {
+    fn at_volume(&self, v: f64, v_dot: f64) -> ChamberStep {
         let per_volume = 1.0 / v;
-        let kept = 1.0 - self.compression_s * v_dot * per_volume;
-        let gain_in = self.inflow_pa_m3_per_kg * per_volume;
-        let gain_out = self.outflow_pa_m3_per_kg * per_volume;
-        p * kept + (gain_in * m_in - gain_out * m_out)
+        ChamberStep {
+            kept: 1.0 - self.compression_s * v_dot * per_volume,
+            gain_in: self.inflow_pa_m3_per_kg * per_volume,
+            gain_out: self.outflow_pa_m3_per_kg * per_volume,
+        }
     }
 }
 
-/// The simulated HPEA.
+/// [`ChamberLaw`]'s step at one volume and volume rate: `P (1 - alpha dt V'/V)` is
+/// `P kept`, `R T alpha_in dt / V` is `gain_in`, `R T alpha_out dt / V` is `gain_out`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChamberStep {
+    kept: f64,
+    gain_in: f64,
+    gain_out: f64,
+}
+
+impl ChamberStep {
+    /// The pressure one step on, from the pressure `p` and the mass flows in and out.
+    #[inline(always)]
+    fn pressure_pa(&self, p: f64, m_in: f64, m_out: f64) -> f64 {
+        p * self.kept + (self.gain_in * m_in - self.gain_out * m_out)
+    }
+}
+
+/// What a step takes from the link angle and speed at its start alone: both chambers'
+/// [`ChamberStep`] (eqs. 6, 7), the gravity factor and torque (eq. 10) and the contact's
+/// force and torque. While the joint is held still (stuck, locked or against a stroke
+/// end: the angle and the speed the same bits from one step to the next) these are the
+/// same from step to step and [`Plant::run`] keeps them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FromAngle {
+    chambers: [ChamberStep; 2],
+    sin_theta: f64,
+    tau_g: f64,
+    contact_force: f64,
+    tau_contact: f64,
+}
+
+/// `b` where it is larger than `a` (so NaN never), else `a`: one instruction (`maxsd`).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// A chamber group's valve states (supply, exhaust) and the time before which they hold.
+type SwitchStates = ((bool, bool), f64);
+
+/// What one step hands to the next: the state, the filters, the sine's anchor, the valve
+/// states and the last step's outputs. [`Plant::run`] keeps it in locals for a run of
+/// steps and stores it in the plant at the end.
+#[derive(Debug, Clone, Copy)]
+struct Carried {
+    state: PlantState,
+    filtered: (f64, f64),
+    gravity_sine: GravitySine,
+    switch_states: [SwitchStates; 2],
+    out: Outputs,
+    /// The joint held still: what the next step takes from its angle and speed (the same
+    /// bits as this step's), with the gravity factor the next evaluation of
+    /// [`GravitySine::factor`] gives, and whether the step that held it rested (locked, or
+    /// stuck by the stick test: [`Plant::rest_step`]); `None` when it moves. The inputs
+    /// ([`Plant::set_inputs`]) change neither: what the angle gives does not depend on them,
+    /// and the stick test is made at every step with the torques of that step.
+    still: Option<(FromAngle, bool)>,
+}
+
+/// The plant's parameters, what is computed from them, and what the caller sets between
+/// runs of steps (inputs, valve commands, lock, prescribed motion, contact): what a step
+/// reads and does not change.
 #[derive(Debug, Clone)]
-pub struct Plant {
+struct Model {
     p: PlantParams,
     /// The cylinders' geometry (eqs. 2, 7), computed once.
     geometry: hpea_pneumatics::RackAndPinion,
     /// The valves' ISO 6358 law at the air temperature, its constant factors computed once.
     flow: FlowLaw,
+    /// The same law from the supply pressure (the supply valves), its products kept.
+    supply_flow: FlowFrom,
+    /// `r_p A_g` of eq. 2 (the pneumatic torque per pascal of `P1 - P2`).
+    torque_per_pa_nm: f64,
     /// Eq. 6 (or the polytropic variant) as the forward-Euler step uses it, its constant
     /// factors computed once.
     chamber: ChamberLaw,
     /// `d_p m_p g` of eq. 10, so that the gravity torque is `gravity_nm * sin(theta)`.
     gravity_nm: f64,
-    /// The sine of eq. 10 near the last anchor angle.
-    gravity_sine: GravitySine,
     inertia_kg_m2: f64,
     /// `dt / I_total`: the step's change of `omega` per newton metre of net torque.
     dt_per_inertia_s_per_kg_m2: f64,
     /// `d_p m_p g dt / I_total`: the step's change of `omega` per unit of `sin(theta)`.
     gravity_dt_per_inertia_rad_per_s: f64,
     limits_rad: (f64, f64),
+    /// The Karnopp breakaway torques, positive and negative: the static friction, or the
+    /// kinetic one where that is larger.
+    breakaway_nm: (f64, f64),
     filter_gain: f64,
     encoder_step_rad: f64,
     motor: MotorMap,
     noise: Option<(ChaCha8Rng, Normal<f64>)>,
-    state: PlantState,
-    filtered: (f64, f64),
     inputs: Inputs,
     /// The motor torque of `inputs` (eq. 9, within the peak torque): constant between two
     /// commands, so computed when they are set.
@@ -284,14 +353,20 @@ pub struct Plant {
     /// The PWM command of each group's supply valve (CG1, CG2); each exhaust valve is its
     /// complement (commanded open for `1 - u`).
     valves: [PwmValve; 2],
-    /// Explicit switching: the valves' states (CG1 supply and exhaust, CG2 supply and
-    /// exhaust) at the last look-up, and the step-midpoint time before which they hold
-    /// ([`PwmValve::unchanged_before_s`]); `-inf` after a new command.
-    switch_states: ([(bool, bool); 2], f64),
+    /// Explicit switching: the opening and closing delays (zero for averaged switching).
+    switching_delays_s: (f64, f64),
     locked_at_rad: Option<f64>,
     prescribed_omega: Option<f64>,
     contact: Option<JointContact>,
-    out: Outputs,
+}
+
+/// The simulated HPEA.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// What a step reads.
+    m: Model,
+    /// What a step changes (a run of steps keeps it in locals).
+    c: Carried,
 }
 
 impl Plant {
@@ -350,9 +425,18 @@ impl Plant {
         });
         let dt = params.integration.dt_s;
         let motor = MotorMap::new(&params.motor.calibration_v_nm)?;
-        Ok(Plant {
+        let mech = &params.mechanics;
+        let m = Model {
             geometry: params.cylinders.rack_and_pinion(),
             flow: FlowLaw::new(&params.valves, params.air.temperature_k),
+            supply_flow: FlowFrom::new(
+                FlowLaw::new(&params.valves, params.air.temperature_k),
+                params.air.supply_pressure_pa,
+            ),
+            torque_per_pa_nm: {
+                let g = params.cylinders.rack_and_pinion();
+                g.pinion_radius_m * g.chamber_area_m2
+            },
             chamber: ChamberLaw::new(&params.air, dt),
             dt_per_inertia_s_per_kg_m2: dt / params.total_inertia_kg_m2(),
             gravity_dt_per_inertia_rad_per_s: params.mechanics.payload_distance_m
@@ -362,9 +446,14 @@ impl Plant {
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
-            gravity_sine: GravitySine::new(theta0_rad),
             inertia_kg_m2: params.total_inertia_kg_m2(),
             limits_rad: limits,
+            breakaway_nm: (
+                mech.static_friction_nm
+                    .max(mech.positive_kinetic_friction_nm),
+                mech.static_friction_nm
+                    .max(mech.negative_kinetic_friction_nm),
+            ),
             filter_gain: 1.0 - (-2.0 * std::f64::consts::PI * s.pressure_filter_hz * dt).exp(),
             encoder_step_rad: 2.0 * std::f64::consts::PI / s.encoder_counts_per_rev,
             motor_torque_nm: motor
@@ -372,6 +461,23 @@ impl Plant {
                 .clamp(-params.motor.peak_torque_nm, params.motor.peak_torque_nm),
             motor,
             noise,
+            inputs: Inputs::default(),
+            // Before the first command the valves are as `Inputs::default()` says: supply
+            // shut, exhaust open (duty 0).
+            valves: [PwmValve::new(false, 0.0), PwmValve::new(false, 0.0)],
+            switching_delays_s: match params.valves.switching {
+                Switching::Averaged => (0.0, 0.0),
+                Switching::Explicit {
+                    opening_delay_s,
+                    closing_delay_s,
+                } => (opening_delay_s, closing_delay_s),
+            },
+            locked_at_rad: None,
+            prescribed_omega: None,
+            contact: None,
+            p: params.clone(),
+        };
+        let c = Carried {
             state: PlantState {
                 time_s: 0.0,
                 theta_rad: theta0_rad,
@@ -380,49 +486,44 @@ impl Plant {
                 p2_pa,
             },
             filtered: (p1_pa, p2_pa),
-            inputs: Inputs::default(),
-            // Before the first command the valves are as `Inputs::default()` says: supply
-            // shut, exhaust open (duty 0).
-            valves: [PwmValve::new(false, 0.0), PwmValve::new(false, 0.0)],
-            switch_states: ([(false, false); 2], f64::NEG_INFINITY),
-            locked_at_rad: None,
-            prescribed_omega: None,
-            contact: None,
+            gravity_sine: GravitySine::new(theta0_rad),
+            switch_states: [((false, false), f64::NEG_INFINITY); 2],
             out: Outputs::default(),
-            p: params.clone(),
-        })
+            still: None,
+        };
+        Ok(Plant { m, c })
     }
 
     /// The parameters.
     pub fn params(&self) -> &PlantParams {
-        &self.p
+        &self.m.p
     }
 
     /// The true state.
     pub fn state(&self) -> &PlantState {
-        &self.state
+        &self.c.state
     }
 
     /// Torques and flows of the last step.
     pub fn outputs(&self) -> &Outputs {
-        &self.out
+        &self.c.out
     }
 
     /// `A_g` from the cylinder geometry.
     pub fn chamber_area_m2(&self) -> f64 {
-        self.geometry.chamber_area_m2
+        self.m.geometry.chamber_area_m2
     }
 
     /// `I_total` with the configured payload.
     pub fn inertia_kg_m2(&self) -> f64 {
-        self.inertia_kg_m2
+        self.m.inertia_kg_m2
     }
 
     /// Holds the arm at `theta_rad` (the identification and pressure-tuning set-up of
     /// section VIII-A/B: "the arm fixed at 90 deg"); `None` releases it.
     pub fn lock(&mut self, theta_rad: Option<f64>) -> Result<(), PlantError> {
         if let Some(th) = theta_rad {
-            let (lo, hi) = self.limits_rad;
+            let (lo, hi) = self.m.limits_rad;
             if !(th.is_finite() && th >= lo && th <= hi) {
                 return Err(PlantError::invalid(
                     "locked angle",
@@ -430,10 +531,11 @@ impl Plant {
                     &format!("within the stroke, [{lo:.4}, {hi:.4}] rad"),
                 ));
             }
-            self.state.theta_rad = th;
-            self.state.omega_rad_per_s = 0.0;
+            self.c.state.theta_rad = th;
+            self.c.state.omega_rad_per_s = 0.0;
         }
-        self.locked_at_rad = theta_rad;
+        self.m.locked_at_rad = theta_rad;
+        self.c.still = None;
         Ok(())
     }
 
@@ -441,13 +543,15 @@ impl Plant {
     /// change, eq. 6; the dynamics of eq. 1 are overridden), or releases it with `None`.
     /// Used by the locked-valve air-stiffness test.
     pub fn prescribe_motion(&mut self, omega_rad_per_s: Option<f64>) {
-        self.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
-        self.locked_at_rad = None;
+        self.m.prescribed_omega = omega_rad_per_s.filter(|w| w.is_finite());
+        self.m.locked_at_rad = None;
+        self.c.still = None;
     }
 
     /// Places a constrained head against the link (`None` removes it).
     pub fn set_contact(&mut self, contact: Option<JointContact>) {
-        self.contact = contact;
+        self.m.contact = contact;
+        self.c.still = None;
     }
 
     /// Applies new commands and starts a PWM period now (the controller calls this at each
@@ -456,8 +560,8 @@ impl Plant {
     /// is taken as 0 (supply shut, exhaust open) and a NaN motor command as 0 V.
     pub fn set_inputs(&mut self, inputs: Inputs) {
         let clip = |u: f64| if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
-        let lim = self.p.motor.command_limit_v;
-        self.inputs = Inputs {
+        let lim = self.m.p.motor.command_limit_v;
+        self.m.inputs = Inputs {
             shut_all_valves: inputs.shut_all_valves,
             duty_cg1: clip(inputs.duty_cg1),
             duty_cg2: clip(inputs.duty_cg2),
@@ -467,189 +571,152 @@ impl Plant {
                 inputs.motor_command_v.clamp(-lim, lim)
             },
         };
-        self.motor_torque_nm = self
-            .motor
-            .torque_nm(self.inputs.motor_command_v)
-            .clamp(-self.p.motor.peak_torque_nm, self.p.motor.peak_torque_nm);
-        let t = self.state.time_s;
-        self.valves[0].start_period(t, self.inputs.duty_cg1);
-        self.valves[1].start_period(t, self.inputs.duty_cg2);
-        self.switch_states.1 = f64::NEG_INFINITY;
+        self.m.motor_torque_nm = self.m.motor.torque_nm(self.m.inputs.motor_command_v).clamp(
+            -self.m.p.motor.peak_torque_nm,
+            self.m.p.motor.peak_torque_nm,
+        );
+        let t = self.c.state.time_s;
+        self.m.valves[0].start_period(t, self.m.inputs.duty_cg1);
+        self.m.valves[1].start_period(t, self.m.inputs.duty_cg2);
+        for cached in &mut self.c.switch_states {
+            cached.1 = f64::NEG_INFINITY;
+        }
     }
 
     /// The inputs in force.
     pub fn inputs(&self) -> &Inputs {
-        &self.inputs
+        &self.m.inputs
     }
 
     /// Reads the sensors: encoder quantised to whole counts, pressures through the 95 Hz
     /// filter plus optional noise (`sensors.pressure_noise_pa`, seeded) and quantisation
     /// (`sensors.pressure_resolution_pa`).
     pub fn sense(&mut self) -> Sensed {
-        let q = self.encoder_step_rad;
-        let (mut p1, mut p2) = self.filtered;
-        if let Some((rng, normal)) = self.noise.as_mut() {
+        let q = self.m.encoder_step_rad;
+        let (mut p1, mut p2) = self.c.filtered;
+        if let Some((rng, normal)) = self.m.noise.as_mut() {
             p1 += normal.sample(rng);
             p2 += normal.sample(rng);
         }
-        let res = self.p.sensors.pressure_resolution_pa;
+        let res = self.m.p.sensors.pressure_resolution_pa;
         if res > 0.0 {
             p1 = (p1 / res).round() * res;
             p2 = (p2 / res).round() * res;
         }
         Sensed {
-            theta_rad: (self.state.theta_rad / q).round() * q,
+            theta_rad: (self.c.state.theta_rad / q).round() * q,
             p1_pa: p1,
             p2_pa: p2,
         }
     }
 
-    /// Net mass flow into a chamber group at pressure `p` with supply duty `u`, valves
-    /// averaged or explicitly switched (`open` = supply, exhaust states).
+    /// [`Plant::run_on`] on a local copy of what the steps change, behind a call (runs of
+    /// many steps).
+    #[inline(never)]
+    fn run<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        let mut c = self.c;
+        let largest =
+            Self::run_on::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true>(&self.m, &mut c, n);
+        self.c = c;
+        largest
+    }
+
+    /// `n` steps of the form `step_carried` takes with these constants on `c` (a local copy
+    /// for runs of steps, whose state then stays in registers; the plant's own for a single
+    /// step, which then writes only what it changes); returns the largest link angle at the
+    /// start of a step (NaN ignored, of equal ones the first, `-inf` for `n = 0`).
     #[inline(always)]
-    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>) -> (f64, f64) {
-        if self.inputs.shut_all_valves {
-            return (0.0, 0.0);
+    fn run_on<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+        const HOLD: bool,
+    >(
+        m: &Model,
+        c: &mut Carried,
+        n: usize,
+    ) -> f64 {
+        let mut largest = f64::NEG_INFINITY;
+        // The outputs are those of the last step: the others do not write them.
+        let mut k = 1;
+        while k < n {
+            largest = larger(largest, c.state.theta_rad);
+            if let (Some((at, true)), false) = (c.still, EVERY_STEP) {
+                // Resting: the steps start at the same angle, which `largest` holds.
+                while k < n && m.rest_step::<EXPLICIT, CONSTRAINED>(c, &at) {
+                    k += 1;
+                }
+                if k == n {
+                    break;
+                }
+            }
+            m.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false, true>(c);
+            k += 1;
         }
-        let a = &self.p.air;
-        let supply = || self.flow.mass_flow_kg_per_s(a.supply_pressure_pa, p);
-        let exhaust = || self.flow.mass_flow_kg_per_s(p, a.atmospheric_pressure_pa);
-        match open {
-            None => (u * supply(), (1.0 - u) * exhaust()),
-            // A shut valve passes nothing: its flow is not evaluated.
-            Some((s, e)) => (
-                if s { supply() } else { 0.0 },
-                if e { exhaust() } else { 0.0 },
-            ),
+        if n > 0 {
+            largest = larger(largest, c.state.theta_rad);
+            m.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, true, HOLD>(c);
+        }
+        largest
+    }
+
+    /// `n` steps (one with `ONE`, inlined) in the form that what holds now allows (chosen
+    /// once for all of them: the inputs, the contact, a lock or a prescribed motion change
+    /// only between runs); returns what [`Plant::run`] returns.
+    #[inline(always)]
+    fn steps<const ONE: bool>(&mut self, n: usize) -> f64 {
+        let explicit = matches!(self.m.p.valves.switching, Switching::Explicit { .. });
+        let contact = self.m.contact.is_some();
+        let constrained = self.m.prescribed_omega.is_some()
+            || self.m.locked_at_rad.is_some()
+            || self.m.inputs.shut_all_valves;
+        match (explicit, contact, constrained) {
+            (false, false, false) => self.run_as::<false, false, false, ONE>(n),
+            (false, false, true) => self.run_as::<false, false, true, ONE>(n),
+            (false, true, false) => self.run_as::<false, true, false, ONE>(n),
+            (false, true, true) => self.run_as::<false, true, true, ONE>(n),
+            (true, false, false) => self.run_as::<true, false, false, ONE>(n),
+            (true, false, true) => self.run_as::<true, false, true, ONE>(n),
+            (true, true, false) => self.run_as::<true, true, false, ONE>(n),
+            (true, true, true) => self.run_as::<true, true, true, ONE>(n),
+        }
+    }
+
+    /// [`Plant::run`], or with `ONE` one step inlined.
+    #[inline(always)]
+    fn run_as<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const ONE: bool,
+    >(
+        &mut self,
+        n: usize,
+    ) -> f64 {
+        if ONE {
+            Self::run_on::<EXPLICIT, CONTACT, CONSTRAINED, false, false>(&self.m, &mut self.c, 1)
+        } else {
+            self.run::<EXPLICIT, CONTACT, CONSTRAINED, false>(n)
         }
     }
 
     /// One integration step.
     pub fn step(&mut self) {
-        let dt = self.p.integration.dt_s;
-        let st = self.state;
-        let (open1, open2) = match self.p.valves.switching {
-            Switching::Averaged => (None, None),
-            Switching::Explicit {
-                opening_delay_s,
-                closing_delay_s,
-            } => {
-                let tm = st.time_s + 0.5 * dt;
-                // Looked up at the switching instants only: the same states as a look-up
-                // at every step (`PwmValve::unchanged_before_s`).
-                if tm >= self.switch_states.1 || tm.is_nan() {
-                    let per = self.p.valves.pwm_period_s;
-                    let (d_on, d_off) = (opening_delay_s, closing_delay_s);
-                    let (o1, until1) = self.valves[0].states_until(tm, per, d_on, d_off);
-                    let (o2, until2) = self.valves[1].states_until(tm, per, d_on, d_off);
-                    self.switch_states = ([o1, o2], until1.min(until2));
-                }
-                let [o1, o2] = self.switch_states.0;
-                (Some(o1), Some(o2))
-            }
-        };
-        let (in1, out1) = self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1);
-        let (in2, out2) = self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2);
-        let g = &self.geometry;
-        let (v1, v2) = g.volumes_m3(st.theta_rad);
-        let swept_rate = g.displacement_m3_per_rad() * st.omega_rad_per_s;
-        let p1 = self.chamber.euler_step(st.p1_pa, v1, swept_rate, in1, out1);
-        let p2 = self
-            .chamber
-            .euler_step(st.p2_pa, v2, -swept_rate, in2, out2);
-
-        // Rotational dynamics, eq. 1.
-        let m = &self.p.mechanics;
-        let tau_p = g.torque_nm(st.p1_pa, st.p2_pa);
-        let tau_m = self.motor_torque_nm;
-        let sin_theta = self.gravity_sine.factor(self.gravity_nm, st.theta_rad);
-        let tau_g = self.gravity_nm * sin_theta;
-        let contact_force = self.contact.map_or(0.0, |c| {
-            c.model.force_n(
-                c.distance_m * (st.theta_rad - c.surface_angle_rad),
-                c.distance_m * st.omega_rad_per_s,
-            )
-        });
-        let tau_contact = -contact_force * self.contact.map_or(0.0, |c| c.distance_m);
-        // Gravity last: its sine is the latest term of the step (the sum is eq. 1's, in
-        // another order).
-        let rest = tau_m + tau_p + tau_contact;
-        let net = rest - tau_g;
-        let w = st.omega_rad_per_s;
-        let mut omega;
-        let tau_f;
-        if let Some(w_p) = self.prescribed_omega {
-            tau_f = 0.0;
-            omega = w_p;
-        } else if self.locked_at_rad.is_some() {
-            tau_f = net;
-            omega = 0.0;
-        } else if w.abs() > m.zero_velocity_band_rad_per_s {
-            tau_f = if w > 0.0 {
-                m.positive_kinetic_friction_nm
-            } else {
-                -m.negative_kinetic_friction_nm
-            } + m.viscous_friction_nm_s_per_rad * w;
-            // `w + (net - tau_f) dt / I` with the gravity term taken out of the bracket, so
-            // that the sine is followed by one product and one difference only.
-            omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
-                - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
-            // Crossing zero speed within a step: stop there; the stick test of the next step
-            // decides whether the joint breaks away in the other direction.
-            if omega * w < 0.0 {
-                omega = 0.0;
-            }
-        } else {
-            let breakaway = if net > 0.0 {
-                m.static_friction_nm.max(m.positive_kinetic_friction_nm)
-            } else {
-                m.static_friction_nm.max(m.negative_kinetic_friction_nm)
-            };
-            if net.abs() <= breakaway {
-                tau_f = net;
-                omega = 0.0;
-            } else {
-                tau_f = breakaway * net.signum();
-                omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
-            }
-        }
-        let mut theta = st.theta_rad + omega * dt;
-        if let Some(th) = self.locked_at_rad {
-            theta = th;
-        } else if theta < self.limits_rad.0 {
-            theta = self.limits_rad.0;
-            omega = omega.max(0.0);
-        } else if theta > self.limits_rad.1 {
-            theta = self.limits_rad.1;
-            omega = omega.min(0.0);
-        }
-
-        let g = self.filter_gain;
-        self.filtered.0 += g * (st.p1_pa - self.filtered.0);
-        self.filtered.1 += g * (st.p2_pa - self.filtered.1);
-        self.state = PlantState {
-            time_s: st.time_s + dt,
-            theta_rad: theta,
-            omega_rad_per_s: omega,
-            p1_pa: p1,
-            p2_pa: p2,
-        };
-        self.out = Outputs {
-            pneumatic_torque_nm: tau_p,
-            motor_torque_nm: tau_m,
-            gravity_torque_nm: tau_g,
-            friction_torque_nm: tau_f,
-            mdot_cg1_kg_per_s: in1 - out1,
-            mdot_cg2_kg_per_s: in2 - out2,
-            contact_force_n: contact_force,
-        };
+        self.steps::<true>(1);
     }
 
     /// Advances `n` steps and checks that the state is finite.
     pub fn advance(&mut self, n: usize) -> Result<(), PlantError> {
-        for _ in 0..n {
-            self.step();
-        }
+        self.steps::<false>(n);
         self.check_finite()
     }
 
@@ -658,17 +725,13 @@ impl Plant {
     /// `-inf` for `n = 0`). The full model's approach uses it to tell the periods in which
     /// a contact could have acted from those in which it could not.
     pub fn advance_watching_angle(&mut self, n: usize) -> Result<f64, PlantError> {
-        let mut largest = f64::NEG_INFINITY;
-        for _ in 0..n {
-            largest = largest.max(self.state.theta_rad);
-            self.step();
-        }
+        let largest = self.steps::<false>(n);
         self.check_finite().map(|()| largest)
     }
 
     /// The error of a state that is not finite.
     fn check_finite(&self) -> Result<(), PlantError> {
-        let s = self.state;
+        let s = self.c.state;
         if [s.theta_rad, s.omega_rad_per_s, s.p1_pa, s.p2_pa]
             .iter()
             .all(|v| v.is_finite())
@@ -687,13 +750,529 @@ impl Plant {
 
     /// The motor's calibration map (the controller inverts a copy of it, eq. 18).
     pub fn motor_map(&self) -> &MotorMap {
-        &self.motor
+        &self.m.motor
+    }
+}
+
+impl Model {
+    /// Net mass flow into a chamber group at pressure `p` with supply duty `u`, valves
+    /// averaged or explicitly switched (`open` = supply, exhaust states), or none with every
+    /// valve shut (`shut`).
+    #[inline(always)]
+    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>, shut: bool) -> (f64, f64) {
+        if shut {
+            return (0.0, 0.0);
+        }
+        let a = &self.p.air;
+        let supply = || self.supply_flow.mass_flow_kg_per_s(p);
+        let exhaust = || self.flow.mass_flow_kg_per_s(p, a.atmospheric_pressure_pa);
+        match open {
+            None => (u * supply(), (1.0 - u) * exhaust()),
+            // A shut valve passes nothing: its flow is not evaluated.
+            Some((s, e)) => (
+                if s { supply() } else { 0.0 },
+                if e { exhaust() } else { 0.0 },
+            ),
+        }
+    }
+
+    /// One integration step (the scheme of the module documentation), from the state in
+    /// `c` to the next one in `c`.
+    ///
+    /// The form is chosen by constants, once per run of steps ([`Plant::run`]), from what
+    /// holds for the whole run:
+    ///
+    /// * `EXPLICIT`: explicit switching (the valves' states), else averaged;
+    /// * `CONTACT`: a head is placed ([`Plant::set_contact`]); without one the contact force
+    ///   is 0 and its torque `-0 * 0 = -0`, and `x + (-0)` is `x` for every `x`, so the sum
+    ///   of eq. 1 without the term is the same bits;
+    /// * `CONSTRAINED`: the arm is locked or moved kinematically, or every valve is shut;
+    ///   without, those cases are not tested at every step;
+    /// * `EVERY_STEP`: the long form for the tests, the valves' states looked up at every
+    ///   step instead of at their switching instants only (the same states,
+    ///   [`PwmValve::states_until`]), what the angle gives computed at every step;
+    /// * `OUTPUTS`: the step writes its [`Outputs`] (the last step of a run; the others'
+    ///   are overwritten unread);
+    /// * `HOLD`: whether the held-still cache is used and kept (runs of steps); without
+    ///   (single steps, [`Plant::step`], which the full model's impacts take one by one
+    ///   while the joint moves) the step takes everything from the angle and leaves the
+    ///   cache empty.
+    ///
+    /// Every form does the same floating-point operations in the same order for the cases
+    /// it covers, so each gives the same bits as the long form (`CONTACT`, `CONSTRAINED`
+    /// and `EVERY_STEP` all set); a unit test holds them equal.
+    #[inline(always)]
+    fn step_carried<
+        const EXPLICIT: bool,
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const EVERY_STEP: bool,
+        const OUTPUTS: bool,
+        const HOLD: bool,
+    >(
+        &self,
+        c: &mut Carried,
+    ) {
+        let dt = self.p.integration.dt_s;
+        let st = c.state;
+        let contact = if CONTACT { self.contact } else { None };
+        let (prescribed_omega, locked_at_rad) = if CONSTRAINED {
+            (self.prescribed_omega, self.locked_at_rad)
+        } else {
+            (None, None)
+        };
+        let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
+        let at = match c.still {
+            Some((at, _)) if HOLD && !EVERY_STEP => at,
+            _ => self.at_angle(
+                contact,
+                st.theta_rad,
+                st.omega_rad_per_s,
+                &mut c.gravity_sine,
+            ),
+        };
+        let [ch1, ch2] = at.chambers;
+        let p1 = ch1.pressure_pa(st.p1_pa, in1, out1);
+        let p2 = ch2.pressure_pa(st.p2_pa, in2, out2);
+
+        // Rotational dynamics, eq. 1.
+        let m = &self.p.mechanics;
+        let tau_m = self.motor_torque_nm;
+        let (sin_theta, tau_g) = (at.sin_theta, at.tau_g);
+        let (tau_p, rest, net) = self.torques_nm(&st, &at);
+        let w = st.omega_rad_per_s;
+        let mut omega;
+        let tau_f;
+        // Whether the joint rests: locked, or stuck by the stick test (`omega = 0`).
+        let rests;
+        if let Some(w_p) = prescribed_omega {
+            tau_f = 0.0;
+            omega = w_p;
+            rests = false;
+        } else if locked_at_rad.is_some() {
+            tau_f = net;
+            omega = 0.0;
+            rests = true;
+        } else if w.abs() > m.zero_velocity_band_rad_per_s {
+            tau_f = if w > 0.0 {
+                m.positive_kinetic_friction_nm
+            } else {
+                -m.negative_kinetic_friction_nm
+            } + m.viscous_friction_nm_s_per_rad * w;
+            // `w + (net - tau_f) dt / I` with the gravity term taken out of the bracket, so
+            // that the sine is followed by one product and one difference only.
+            omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
+                - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
+            // Crossing zero speed within a step: stop there; the stick test of the next step
+            // decides whether the joint breaks away in the other direction.
+            if omega * w < 0.0 {
+                omega = 0.0;
+            }
+            rests = false;
+        } else {
+            let breakaway = self.breakaway_nm(net);
+            rests = net.abs() <= breakaway;
+            if rests {
+                tau_f = net;
+                omega = 0.0;
+            } else {
+                tau_f = breakaway * net.signum();
+                omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
+            }
+        }
+        let mut theta = st.theta_rad + omega * dt;
+        if let Some(th) = locked_at_rad {
+            theta = th;
+        } else if theta < self.limits_rad.0 {
+            theta = self.limits_rad.0;
+            omega = omega.max(0.0);
+        } else if theta > self.limits_rad.1 {
+            theta = self.limits_rad.1;
+            omega = omega.min(0.0);
+        }
+
+        let g = self.filter_gain;
+        c.filtered.0 += g * (st.p1_pa - c.filtered.0);
+        c.filtered.1 += g * (st.p2_pa - c.filtered.1);
+        c.state = PlantState {
+            time_s: st.time_s + dt,
+            theta_rad: theta,
+            omega_rad_per_s: omega,
+            p1_pa: p1,
+            p2_pa: p2,
+        };
+        if OUTPUTS {
+            c.out = Outputs {
+                pneumatic_torque_nm: tau_p,
+                motor_torque_nm: tau_m,
+                gravity_torque_nm: tau_g,
+                friction_torque_nm: tau_f,
+                mdot_cg1_kg_per_s: in1 - out1,
+                mdot_cg2_kg_per_s: in2 - out2,
+                contact_force_n: at.contact_force,
+            };
+        }
+        if !HOLD {
+            c.still = None;
+            return;
+        }
+        // Held still: the next step starts at this step's angle and speed (the same bits),
+        // so it takes the same from them, but for the gravity factor, whose next
+        // evaluation may differ from this one (it may have set a new anchor here; the next
+        // one sets none, and so neither does any after it while the angle stays).
+        let held = theta.to_bits() == st.theta_rad.to_bits()
+            && omega.to_bits() == w.to_bits()
+            && !theta.is_nan();
+        c.still = match (held, c.still) {
+            (false, _) => None,
+            (true, Some((kept, _))) => Some((kept, rests)),
+            (true, None) => {
+                let sin_theta = c.gravity_sine.factor(self.gravity_nm, theta);
+                Some((
+                    FromAngle {
+                        sin_theta,
+                        tau_g: self.gravity_nm * sin_theta,
+                        ..at
+                    },
+                    rests,
+                ))
+            }
+        };
+    }
+
+    /// A step of a joint that rests (held still by a step that rested: locked, or stuck
+    /// by the stick test) while the lock or the stick test holds: the same as
+    /// [`Plant::step_carried`], which for it computes the same flows, pressures and
+    /// torques (`at` is what it takes from the angle), finds the lock or the stick test
+    /// holding again and so ends where it starts, which is where the step that rested
+    /// ended. Returns `false`, having changed nothing but the valves' looked-up states
+    /// (looked up again the same), when the stick test fails: that step is
+    /// [`Plant::step_carried`]'s. Writes no outputs.
+    #[inline(always)]
+    fn rest_step<const EXPLICIT: bool, const CONSTRAINED: bool>(
+        &self,
+        c: &mut Carried,
+        at: &FromAngle,
+    ) -> bool {
+        let st = c.state;
+        let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, false>(c);
+        let (_, _, net) = self.torques_nm(&st, at);
+        let locked = CONSTRAINED && self.locked_at_rad.is_some();
+        if !(locked || net.abs() <= self.breakaway_nm(net)) {
+            return false;
+        }
+        let [ch1, ch2] = at.chambers;
+        let g = self.filter_gain;
+        c.filtered.0 += g * (st.p1_pa - c.filtered.0);
+        c.filtered.1 += g * (st.p2_pa - c.filtered.1);
+        c.state = PlantState {
+            time_s: st.time_s + self.p.integration.dt_s,
+            p1_pa: ch1.pressure_pa(st.p1_pa, in1, out1),
+            p2_pa: ch2.pressure_pa(st.p2_pa, in2, out2),
+            ..st
+        };
+        true
+    }
+
+    /// The valves' states (explicit switching: looked up at their switching instants, or
+    /// at every step with `EVERY_STEP`) and the mass flows in and out of each chamber group
+    /// at the start of the step in `c` (CG1, CG2).
+    #[inline(always)]
+    fn valve_flows<const EXPLICIT: bool, const CONSTRAINED: bool, const EVERY_STEP: bool>(
+        &self,
+        c: &mut Carried,
+    ) -> [(f64, f64); 2] {
+        let st = c.state;
+        let shut = CONSTRAINED && self.inputs.shut_all_valves;
+        let (open1, open2) = if EXPLICIT {
+            let tm = st.time_s + 0.5 * self.p.integration.dt_s;
+            let per = self.p.valves.pwm_period_s;
+            let (d_on, d_off) = self.switching_delays_s;
+            for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
+                // False for `tm >= until` and for a NaN `tm` (`until` is never NaN).
+                let holds = tm < cached.1;
+                if EVERY_STEP {
+                    cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
+                } else if !holds {
+                    // Looked up at this valve's switching instants only: the same states as
+                    // a look-up at every step (`PwmValve::unchanged_before_s`).
+                    *cached = valve.states_until(tm, per, d_on, d_off);
+                }
+            }
+            (Some(c.switch_states[0].0), Some(c.switch_states[1].0))
+        } else {
+            (None, None)
+        };
+        [
+            self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut),
+            self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut),
+        ]
+    }
+
+    /// The pneumatic torque (eq. 2, `(r_p A_g)(P1 - P2)` as `RackAndPinion::torque_nm`
+    /// computes it), the sum of eq. 1 without gravity and without friction
+    /// (`tau_m + tau_p + tau_contact`) and the net torque before friction (that sum less
+    /// gravity) at the start of the step `st`. Gravity last: its sine is the latest term of
+    /// the step (the sum is eq. 1's, in another order).
+    #[inline(always)]
+    fn torques_nm(&self, st: &PlantState, at: &FromAngle) -> (f64, f64, f64) {
+        let tau_p = self.torque_per_pa_nm * (st.p1_pa - st.p2_pa);
+        let rest = self.motor_torque_nm + tau_p + at.tau_contact;
+        (tau_p, rest, rest - at.tau_g)
+    }
+
+    /// The Karnopp breakaway torque for a net torque `net_nm` (of its sign).
+    #[inline(always)]
+    fn breakaway_nm(&self, net_nm: f64) -> f64 {
+        if net_nm > 0.0 {
+            self.breakaway_nm.0
+        } else {
+            self.breakaway_nm.1
+        }
+    }
+
+    /// What a step at `theta_rad` and `omega_rad_per_s` takes from them alone: the
+    /// volumes (eq. 7) and their rate in the chambers' step, the gravity factor (one
+    /// evaluation of [`GravitySine::factor`]) and torque of eq. 10, the contact's force
+    /// and torque (`-F d_i`; without a contact 0 and `-0`).
+    #[inline(always)]
+    fn at_angle(
+        &self,
+        contact: Option<JointContact>,
+        theta_rad: f64,
+        omega_rad_per_s: f64,
+        gravity_sine: &mut GravitySine,
+    ) -> FromAngle {
+        let g = &self.geometry;
+        let (v1, v2) = g.volumes_m3(theta_rad);
+        let swept_rate = g.displacement_m3_per_rad() * omega_rad_per_s;
+        let sin_theta = gravity_sine.factor(self.gravity_nm, theta_rad);
+        let contact_force = contact.map_or(0.0, |c| {
+            c.model.force_n(
+                c.distance_m * (theta_rad - c.surface_angle_rad),
+                c.distance_m * omega_rad_per_s,
+            )
+        });
+        FromAngle {
+            chambers: [
+                self.chamber.at_volume(v1, swept_rate),
+                self.chamber.at_volume(v2, -swept_rate),
+            ],
+            sin_theta,
+            tau_g: self.gravity_nm * sin_theta,
+            contact_force,
+            tau_contact: -contact_force * contact.map_or(0.0, |c| c.distance_m),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{GravitySine, ANCHOR_SPAN_RAD};
+    use super::{GravitySine, Inputs, JointContact, Plant, ANCHOR_SPAN_RAD};
+    use crate::params::{PlantParams, Switching, Thermodynamics};
+    use rand::{Rng, SeedableRng};
+
+    /// The long form of a step: every case (contact, lock, prescribed motion, shut
+    /// valves) tested at the step, the valves' states looked up at every step.
+    fn long_step(plant: &mut Plant) -> f64 {
+        if matches!(plant.m.p.valves.switching, Switching::Explicit { .. }) {
+            plant.run::<true, true, true, true>(1)
+        } else {
+            plant.run::<false, true, true, true>(1)
+        }
+    }
+
+    /// Everything a step hands on, as bits: the state, the filters and the outputs.
+    fn bits(plant: &Plant) -> Vec<u64> {
+        let (s, o) = (plant.c.state, plant.c.out);
+        [
+            s.time_s,
+            s.theta_rad,
+            s.omega_rad_per_s,
+            s.p1_pa,
+            s.p2_pa,
+            plant.c.filtered.0,
+            plant.c.filtered.1,
+            o.pneumatic_torque_nm,
+            o.motor_torque_nm,
+            o.gravity_torque_nm,
+            o.friction_torque_nm,
+            o.mdot_cg1_kg_per_s,
+            o.mdot_cg2_kg_per_s,
+            o.contact_force_n,
+        ]
+        .iter()
+        .map(|v| v.to_bits())
+        .collect()
+    }
+
+    /// The forms a run of steps takes (chosen once per `advance`, `step`,
+    /// `advance_watching_angle`) give the long form's state, filters and outputs bit for
+    /// bit, and the same largest angle: averaged and explicit switching (opening delays
+    /// longer, shorter and equal to the closing ones), with and without a payload,
+    /// adiabatic and polytropic, over random duties (0, 1 and NaN included) and motor
+    /// commands that drive the arm into both stroke ends, with contacts placed and
+    /// removed, locks, prescribed motions and shut valves switched on and off between runs
+    /// of random lengths (a run may end in the middle of a PWM period).
+    #[test]
+    fn every_form_of_the_step_is_the_long_form_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(600);
+        let switchings = [
+            Switching::Averaged,
+            Switching::Explicit {
+                opening_delay_s: 3e-4,
+                closing_delay_s: 2e-4,
+            },
+            Switching::Explicit {
+                opening_delay_s: 1e-4,
+                closing_delay_s: 4e-4,
+            },
+            Switching::Explicit {
+                opening_delay_s: 0.0,
+                closing_delay_s: 0.0,
+            },
+        ];
+        let mut steps_checked = 0usize;
+        // Steps that start where the one before started (the joint held still: stuck,
+        // locked, at a stroke end), which the fast forms take in part from that one.
+        let mut held_steps = 0usize;
+        let mut contact_force_seen = false;
+        let mut limits_seen = (false, false);
+        for switching in switchings {
+            for payload_kg in [0.0, 1.4] {
+                for polytropic in [false, true] {
+                    let mut params = PlantParams::paper();
+                    params.valves.switching = switching;
+                    params.mechanics.payload_mass_kg = payload_kg;
+                    if polytropic {
+                        params.air.thermodynamics = Thermodynamics::Polytropic {
+                            alpha_in: 1.4,
+                            alpha_out: 1.2,
+                            alpha: 1.3,
+                        };
+                    }
+                    let (lo, hi) = params.cylinders.angle_limits_rad();
+                    // Started near one stroke end or the other, and driven into it first.
+                    let (start, first) = if polytropic {
+                        (lo + 0.02, -1.0)
+                    } else {
+                        (hi - 0.02, 1.0)
+                    };
+                    let mut fast = Plant::at_rest(&params, start).unwrap();
+                    let mut long = fast.clone();
+                    for k in 0..600 {
+                        let duty = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..8)
+                        {
+                            0 => 0.0,
+                            1 => 1.0,
+                            2 => f64::NAN,
+                            _ => rng.random_range(0.0..1.0),
+                        };
+                        // Driven towards one stroke end, then the other, for 50 runs each,
+                        // in half of the runs; random commands in the others.
+                        let towards = if (k / 50) % 2 == 0 { first } else { -first };
+                        let inputs = if rng.random_range(0..2) == 0 {
+                            Inputs {
+                                duty_cg1: 0.5 + 0.5 * towards,
+                                duty_cg2: 0.5 - 0.5 * towards,
+                                motor_command_v: 12.0 * towards,
+                                shut_all_valves: false,
+                            }
+                        } else {
+                            Inputs {
+                                duty_cg1: duty(&mut rng),
+                                duty_cg2: duty(&mut rng),
+                                motor_command_v: rng.random_range(-12.0..12.0),
+                                shut_all_valves: rng.random_range(0..10) == 0,
+                            }
+                        };
+                        if k % 7 == 3 {
+                            let theta = fast.c.state.theta_rad;
+                            // A head in a quarter of the runs only (it stops the arm).
+                            let placed = (k / 25) % 4 == 3 && rng.random_range(0..3) > 0;
+                            let contact = placed.then(|| JointContact {
+                                surface_angle_rad: theta + rng.random_range(-0.02..0.02),
+                                distance_m: 0.5,
+                                model: hpea_contact::ContactModel::new(
+                                    1.5e5,
+                                    2e4,
+                                    hpea_contact::ContactDamping::None,
+                                ),
+                            });
+                            fast.set_contact(contact);
+                            long.set_contact(contact);
+                        }
+                        match rng.random_range(0..40) {
+                            0 => {
+                                let th = fast.c.state.theta_rad.clamp(lo, hi);
+                                fast.lock(Some(th)).unwrap();
+                                long.lock(Some(th)).unwrap();
+                            }
+                            1 => {
+                                let w = rng.random_range(-1.0..1.0);
+                                fast.prescribe_motion(Some(w));
+                                long.prescribe_motion(Some(w));
+                            }
+                            2 | 3 => {
+                                fast.lock(None).unwrap();
+                                long.lock(None).unwrap();
+                                fast.prescribe_motion(None);
+                                long.prescribe_motion(None);
+                            }
+                            _ => {}
+                        }
+                        fast.set_inputs(inputs);
+                        long.set_inputs(inputs);
+                        // Runs of 100 steps (one period), shorter ones and single steps.
+                        let n = [100, 100, 37, 63, 1][k % 5];
+                        let largest_fast = match k % 3 {
+                            0 => {
+                                fast.advance(n).unwrap();
+                                None
+                            }
+                            1 => Some(fast.advance_watching_angle(n).unwrap()),
+                            _ => {
+                                (0..n).for_each(|_| fast.step());
+                                None
+                            }
+                        };
+                        let mut largest_long = f64::NEG_INFINITY;
+                        for _ in 0..n {
+                            let before = long.c.state;
+                            largest_long = super::larger(largest_long, long_step(&mut long));
+                            held_steps += usize::from(
+                                long.c.state.theta_rad.to_bits() == before.theta_rad.to_bits()
+                                    && long.c.state.omega_rad_per_s.to_bits()
+                                        == before.omega_rad_per_s.to_bits(),
+                            );
+                            contact_force_seen |= long.c.out.contact_force_n > 0.0;
+                            limits_seen.0 |= long.c.state.theta_rad == lo;
+                            limits_seen.1 |= long.c.state.theta_rad == hi;
+                        }
+                        steps_checked += n;
+                        assert_eq!(
+                            bits(&fast),
+                            bits(&long),
+                            "{switching:?}, payload {payload_kg} kg, polytropic {polytropic}, run {k}"
+                        );
+                        if let Some(l) = largest_fast {
+                            assert_eq!(l.to_bits(), largest_long.to_bits(), "run {k}");
+                        }
+                    }
+                }
+            }
+        }
+        // The cases the forms leave out were met.
+        assert!(
+            contact_force_seen && limits_seen.0 && limits_seen.1,
+            "{contact_force_seen} {limits_seen:?}"
+        );
+        assert!(steps_checked > 500_000, "{steps_checked}");
+        assert!(
+            held_steps > steps_checked / 10 && held_steps < steps_checked * 9 / 10,
+            "{held_steps} of {steps_checked} steps held still"
+        );
+    }
 
     /// Without a payload the shortcut gives the gravity torque of `0 * sin(theta)` bit for
     /// bit (its sign included) over the whole range it is used in; with a payload, and

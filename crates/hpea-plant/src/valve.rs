@@ -99,6 +99,56 @@ impl FlowLaw {
     }
 }
 
+/// [`FlowLaw`] from a fixed upstream pressure (the supply) to `p_down`, with the products of
+/// that pressure kept: `b p_up`, `beta_lam p_up`, `(1 - 2 b) p_up` and the choked flow are
+/// the same products the per-call form computes, so the flow is the same bits
+/// ([`FlowLaw::mass_flow_kg_per_s`] with `p_up` the supply; a unit test holds them equal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowFrom {
+    law: FlowLaw,
+    /// `p_up`.
+    p_up: f64,
+    /// `b p_up`.
+    choked_below_pa: f64,
+    /// `beta_lam p_up`.
+    laminar_above_pa: f64,
+    /// `(1 - 2 b) p_up`.
+    subsonic_offset_pa: f64,
+    /// `C rho0 sqrt(T0/T_up) p_up`.
+    choked_kg_per_s: f64,
+}
+
+impl FlowFrom {
+    /// The law `law` from `p_up`.
+    pub fn new(law: FlowLaw, p_up: f64) -> Self {
+        FlowFrom {
+            law,
+            p_up,
+            choked_below_pa: law.critical_ratio * p_up,
+            laminar_above_pa: law.laminar_ratio * p_up,
+            subsonic_offset_pa: law.one_minus_two_critical * p_up,
+            choked_kg_per_s: law.choked_per_pa * p_up,
+        }
+    }
+
+    /// Mass flow from the kept upstream pressure to `p_down`.
+    #[inline]
+    pub fn mass_flow_kg_per_s(&self, p_down: f64) -> f64 {
+        let p_up = self.p_up;
+        if p_up < p_down {
+            -self.law.forward(p_down, p_up)
+        } else if p_up <= 0.0 {
+            0.0
+        } else if p_down <= self.choked_below_pa {
+            self.choked_kg_per_s
+        } else if p_down <= self.laminar_above_pa {
+            self.law.subsonic_factor * ((p_up - p_down) * (p_down + self.subsonic_offset_pa)).sqrt()
+        } else {
+            self.law.laminar_per_pa * (p_up - p_down)
+        }
+    }
+}
+
 /// Two half-open time intervals `[lo, hi)`.
 type Pieces = [(f64, f64); 2];
 
@@ -138,17 +188,20 @@ impl PwmValve {
         self.period_start_s = t_s;
     }
 
-    /// The command's open and closed pieces over the previous and the current period,
-    /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`).
+    /// The bounds of the command's pieces over the previous and the current period, in
+    /// absolute time: the start of the previous period, the end of its supply pulse, the
+    /// start of the current period, the end of its pulse and the start of the next period.
     ///
     /// The last commanded duty repeats every period until the next command: for a time `t_s`
     /// more than one period after the last command, the "current" period is the one that
     /// contains `t_s`, and the one before it has the same duty.
-    fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
-        let elapsed = ((t_s - self.period_start_s) / period_s).floor();
-        let (s0, w1) = if elapsed >= 1.0 {
+    #[inline]
+    fn bounds(&self, t_s: f64, period_s: f64) -> [f64; 5] {
+        let periods = (t_s - self.period_start_s) / period_s;
+        // `floor(x) >= 1` exactly when `x >= 1`: the floor only where it is used.
+        let (s0, w1) = if periods >= 1.0 {
             (
-                self.period_start_s + elapsed * period_s,
+                self.period_start_s + periods.floor() * period_s,
                 self.duty[0] * period_s,
             )
         } else {
@@ -156,8 +209,21 @@ impl PwmValve {
         };
         let s1 = s0 - period_s;
         let w0 = self.duty[0] * period_s;
-        let first = [(s1, s1 + w1), (s0, s0 + w0)];
-        let second = [(s1 + w1, s0), (s0 + w0, s0 + period_s)];
+        [s1, s1 + w1, s0, s0 + w0, s0 + period_s]
+    }
+
+    /// The command's open and closed pieces over the previous and the current period,
+    /// `[lo, hi)` in absolute time (empty pieces have `hi <= lo`), between the
+    /// [`PwmValve::bounds`].
+    fn pieces(&self, t_s: f64, period_s: f64) -> (Pieces, Pieces) {
+        self.pieces_between(self.bounds(t_s, period_s))
+    }
+
+    /// [`PwmValve::pieces`] from the bounds.
+    #[inline]
+    fn pieces_between(&self, [s1, e1, s0, e0, s2]: [f64; 5]) -> (Pieces, Pieces) {
+        let first = [(s1, e1), (s0, e0)];
+        let second = [(e1, s0), (e0, s2)];
         if self.exhaust {
             (second, first)
         } else {
@@ -230,7 +296,8 @@ impl PwmValve {
             (t_s - d_on, t_s - d_off, false)
         };
         // The complement's open pieces are this valve's closed ones, and the other way round.
-        let (open, closed) = self.pieces(b, period_s);
+        let bounds = self.bounds(b, period_s);
+        let (open, closed) = self.pieces_between(bounds);
         let hits = |set: &Pieces| set.iter().any(|&(lo, hi)| hi > lo && lo <= b && hi > a);
         let states = if any {
             (hits(&open), hits(&closed))
@@ -239,14 +306,25 @@ impl PwmValve {
         };
         let guard = SWITCH_GUARD_S + 1e-12 * t_s.abs();
         let mut next = f64::INFINITY;
-        for &(lo, hi) in open.iter().chain(closed.iter()) {
-            for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
+        // Every bound of a piece is one of these five (the pieces tile the two periods).
+        for bound in bounds {
+            for edge in [bound + d_on, bound + d_off] {
                 if edge > t_s - guard {
-                    next = next.min(edge - guard);
+                    next = earlier(next, edge - guard);
                 }
             }
         }
         (states, next)
+    }
+}
+
+/// `b` where it is before `a`, else `a` (one instruction, `minsd`; neither is NaN here).
+#[inline(always)]
+fn earlier(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
     }
 }
 
@@ -363,6 +441,32 @@ mod tests {
         }
         // Not the same bits everywhere: this is a different rounding, not a copy.
         assert!(largest > 0.0);
+    }
+
+    /// The flow from a kept upstream pressure is the per-call law's, bit for bit, in every
+    /// region, reverse flow and zero or negative upstream pressures included.
+    #[test]
+    fn flow_from_a_kept_upstream_pressure_is_the_per_call_flow() {
+        let v = valves();
+        let mut regions = [0usize; 4];
+        for t in [250.0, 293.15] {
+            let law = FlowLaw::new(&v, t);
+            for p_up in [675e3, 400e3, 101_325.0, 0.0, -5.0] {
+                let from = FlowFrom::new(law, p_up);
+                for k in 0..=4000 {
+                    let p_down = 1.2 * p_up.max(1e3) * k as f64 / 4000.0;
+                    for q in [p_down, -p_down, f64::NAN] {
+                        let (a, b) = (from.mass_flow_kg_per_s(q), law.mass_flow_kg_per_s(p_up, q));
+                        assert!(a.to_bits() == b.to_bits(), "{p_up} -> {q}: {a} vs {b}");
+                    }
+                    let r = p_down / p_up;
+                    regions[usize::from(r > v.critical_pressure_ratio)
+                        + usize::from(r > v.laminar_pressure_ratio)
+                        + usize::from(r > 1.0)] += 1;
+                }
+            }
+        }
+        assert!(regions.iter().all(|&n| n > 10), "{regions:?}");
     }
 
     #[test]
@@ -484,6 +588,47 @@ mod tests {
         }
         // Each period has at most a few switching instants per valve.
         assert!(lookups * 10 < steps, "{lookups} look-ups in {steps} steps");
+    }
+
+    /// The next switching instant from the five bounds is the one from every bound of
+    /// every piece (the long form: each piece's `lo` and `hi` plus each delay), bit for bit,
+    /// for supply and exhaust valves, times inside and beyond the period and both delay
+    /// orders.
+    #[test]
+    fn next_instant_from_the_five_bounds_is_the_one_from_every_piece() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6358);
+        let period = 1e-3;
+        let mut finite = 0usize;
+        for _ in 0..20_000 {
+            let mut valve = PwmValve::new(rng.random_range(0..2) == 1, rng.random_range(0.0..1.0));
+            let t0 = rng.random_range(0.0..100.0);
+            valve.start_period(
+                t0,
+                [0.0, 1.0, rng.random_range(0.0..1.0)][rng.random_range(0..3)],
+            );
+            let (d_on, d_off) = (rng.random_range(0.0..5e-4), rng.random_range(0.0..5e-4));
+            let t = t0 + rng.random_range(-1e-4..3e-3);
+            let (_, next) = valve.states_until(t, period, d_on, d_off);
+            let b = if d_on <= d_off { t - d_on } else { t - d_off };
+            let (open, closed) = valve.pieces(b, period);
+            let guard = SWITCH_GUARD_S + 1e-12 * t.abs();
+            let mut long = f64::INFINITY;
+            for &(lo, hi) in open.iter().chain(closed.iter()) {
+                for edge in [lo + d_on, lo + d_off, hi + d_on, hi + d_off] {
+                    if edge > t - guard {
+                        long = earlier(long, edge - guard);
+                    }
+                }
+            }
+            assert_eq!(
+                next.to_bits(),
+                long.to_bits(),
+                "t {t}, delays {d_on} {d_off}"
+            );
+            finite += usize::from(next.is_finite());
+        }
+        assert!(finite > 19_000);
     }
 
     #[test]
