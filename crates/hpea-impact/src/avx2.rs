@@ -182,6 +182,8 @@ impl<const R: usize> Real for Avx<R> {
 /// Lanes to registers: `N = 4 R` numbers.
 #[inline(always)]
 fn load<const N: usize, const R: usize>(l: Lanes<N>) -> Avx<R> {
+    // Folded away; keeps the pointer arithmetic below within the array.
+    assert!(N == 4 * R);
     Avx(per_register!(R, |i| _mm256_loadu_pd(
         l.0.as_ptr().add(4 * i)
     )))
@@ -189,6 +191,7 @@ fn load<const N: usize, const R: usize>(l: Lanes<N>) -> Avx<R> {
 
 #[inline(always)]
 fn store<const N: usize, const R: usize>(a: Avx<R>) -> Lanes<N> {
+    assert!(N == 4 * R);
     let mut l = Lanes([0.0; N]);
     for i in 0..R {
         unsafe { _mm256_storeu_pd(l.0.as_mut_ptr().add(4 * i), a.0[i]) };
@@ -198,6 +201,7 @@ fn store<const N: usize, const R: usize>(a: Avx<R>) -> Lanes<N> {
 
 #[inline(always)]
 fn load_mask<const N: usize, const R: usize>(m: LaneMask<N>) -> AvxMask<R> {
+    assert!(N == 4 * R);
     AvxMask(per_register!(R, |i| _mm256_castsi256_pd(
         _mm256_loadu_si256(m.0.as_ptr().add(4 * i).cast())
     )))
@@ -205,6 +209,7 @@ fn load_mask<const N: usize, const R: usize>(m: LaneMask<N>) -> AvxMask<R> {
 
 #[inline(always)]
 fn store_mask<const N: usize, const R: usize>(a: AvxMask<R>) -> LaneMask<N> {
+    assert!(N == 4 * R);
     let mut m = LaneMask([0; N]);
     for i in 0..R {
         unsafe {
