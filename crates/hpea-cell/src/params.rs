@@ -296,11 +296,16 @@ impl StopParams {
     }
 
     /// Whether the scenario's `[stop]` agrees with the robot's stop: one reaction time, the
-    /// same category (or none stated: the robot's), and no deceleration of its own other than
-    /// the default (the clamped contacts brake as `robot.stop.braking` says). A stated value
-    /// equal to the default cannot be told from none here; the scenario loader, which sees
-    /// the file, refuses any stated one.
-    pub fn agrees_with(&self, scenario: Option<&ProtectiveStopParams>) -> Result<(), CellError> {
+    /// same category (or none stated: the robot's), and no deceleration of its own (the
+    /// clamped contacts brake as `robot.stop.braking` says). `deceleration_stated`: whether
+    /// the scenario states one, which its value alone cannot tell when it is the default's
+    /// (the scenario loader knows from the file); a value other than the default is refused
+    /// either way.
+    pub fn agrees_with(
+        &self,
+        scenario: Option<&ProtectiveStopParams>,
+        deceleration_stated: bool,
+    ) -> Result<(), CellError> {
         let Some(s) = scenario else {
             return Ok(());
         };
@@ -315,7 +320,9 @@ impl StopParams {
                 self.category,
                 u8::from(c)
             )
-        } else if s.deceleration_rad_per_s2 != hpea_impact::DEFAULT_STOP_DECELERATION_RAD_PER_S2 {
+        } else if deceleration_stated
+            || s.deceleration_rad_per_s2 != hpea_impact::DEFAULT_STOP_DECELERATION_RAD_PER_S2
+        {
             format!(
                 "stop.deceleration_rad_per_s2 = {} rad/s^2 with a [robot]: the clamped contacts brake as robot.stop.braking says (leave stop.deceleration_rad_per_s2 out)",
                 s.deceleration_rad_per_s2
@@ -657,27 +664,45 @@ mod tests {
         );
         let mut force = ProtectiveStopParams::force(50.0);
         force.reaction_time_s = 0.1;
-        assert!(robot.agrees_with(Some(&force)).is_ok());
+        assert!(robot.agrees_with(Some(&force), false).is_ok());
         let with = robot.impact_stop(Some(&force), 2.0);
         assert_eq!(with.detector(), Some(hpea_impact::Detector::Force));
         assert_eq!(with.category, Some(hpea_impact::StopCategory::One));
         let mut other = force.clone();
         other.category = Some(hpea_impact::StopCategory::Zero);
-        let e = robot.agrees_with(Some(&other)).unwrap_err().to_string();
+        let e = robot
+            .agrees_with(Some(&other), false)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("stop.category = 0") && e.contains("robot.stop.category = 1"),
             "{e}"
         );
         let mut same = force.clone();
         same.category = Some(hpea_impact::StopCategory::One);
-        assert!(robot.agrees_with(Some(&same)).is_ok());
+        assert!(robot.agrees_with(Some(&same), false).is_ok());
         let mut decel = force.clone();
         decel.deceleration_rad_per_s2 = 3.0;
-        let e = robot.agrees_with(Some(&decel)).unwrap_err().to_string();
+        let e = robot
+            .agrees_with(Some(&decel), false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("stop.deceleration_rad_per_s2"), "{e}");
+        // The default's value, stated: refused too (only the loader can tell it is stated).
+        let e = robot
+            .agrees_with(Some(&same), true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("stop.deceleration_rad_per_s2 = 10 rad/s^2"),
+            "{e}"
+        );
         let mut slow = force;
         slow.reaction_time_s = 0.2;
-        let e = robot.agrees_with(Some(&slow)).unwrap_err().to_string();
+        let e = robot
+            .agrees_with(Some(&slow), false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("reaction_time_s"), "{e}");
     }
 }

@@ -76,7 +76,7 @@ pub struct RobotSection {
     pub check: CheckOptions,
     /// Whether the scenario's `[stop]` states `deceleration_rad_per_s2` (set by the loader
     /// from the file: a stated value equal to the default is still a second deceleration
-    /// beside `robot.stop.braking`, refused by [`CellSetup::load`]).
+    /// beside `robot.stop.braking`, refused by `StopParams::agrees_with`).
     #[serde(skip)]
     pub(crate) stop_deceleration_stated: bool,
 }
@@ -210,20 +210,13 @@ impl CellSetup {
             )
             .map_err(|e| err(scenario, format!("[robot.stop] {e}")))?;
         // The clamped contacts react by the robot's stop: the scenario's [stop] may add a
-        // detector and `after`, never a second category, reaction time or deceleration (one
-        // stated at the default's value too, which `agrees_with` cannot tell from none).
-        if let (true, Some(s)) = (section.stop_deceleration_stated, &scenario.params.stop) {
-            return Err(err(
-                scenario,
-                format!(
-                    "stop.deceleration_rad_per_s2 = {} rad/s^2 with a [robot]: the clamped contacts brake as robot.stop.braking says (leave stop.deceleration_rad_per_s2 out)",
-                    s.deceleration_rad_per_s2
-                ),
-            ));
-        }
+        // detector and `after`, never a second category, reaction time or deceleration.
         section
             .stop
-            .agrees_with(scenario.params.stop.as_ref())
+            .agrees_with(
+                scenario.params.stop.as_ref(),
+                section.stop_deceleration_stated,
+            )
             .map_err(|e| err(scenario, e))?;
         let person = scenario.person.clone().unwrap_or_default();
         let mut regions = match &person.posture {
