@@ -34,7 +34,9 @@
 //! the link's, the region's Annex A spring constant (and, for a free region, its effective
 //! mass: the two-body transient contact) come from the limit set. The peak force, the
 //! pressure and the verdict are those of `hpea sweep` for that point
-//! ([`hpea_sweep::evaluate`]), and the **speed scale** is `v_max / v`, `v_max` the largest
+//! ([`hpea_sweep::evaluate`]; the impacts of all rows are simulated [`hpea_impact::batch::LANES`]
+//! at a time through [`Simulator::simulate_many`], the lumped model's lanes, each bit for bit
+//! the impact alone), and the **speed scale** is `v_max / v`, `v_max` the largest
 //! permissible speed of `hpea max-speed` for the same point ([`hpea_sweep::max_speed`]: every
 //! speed from the search start up passes). A sample whose own speed passes while a slower
 //! one does not (speed scale below 1) is INCONCLUSIVE, not a PASS: a contact at a slower
@@ -204,6 +206,9 @@ type StopOutcome = (
     Option<u8>,
     Option<f64>,
 );
+
+/// A clamped contact's impact, assessed, with what it says of its stop; or why there is none.
+type Evaluated = Result<(PointResult, StopOutcome), String>;
 
 /// The worst row of a group.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -472,8 +477,9 @@ impl Check<'_> {
     }
 
     /// [`Check::run`] that stops with [`CellError::Cancelled`] once `cancel` returns true:
-    /// it is asked before each contact's simulation and speed search (the slow part; a search
-    /// under way finishes first), so a cancelled run returns within about one search.
+    /// it is asked before each speed search and each group of up to
+    /// [`hpea_impact::batch::LANES`] impacts (the slow part; a search or a group under way
+    /// finishes first), so a cancelled run returns within about one search.
     pub fn run_cancellable(
         &self,
         trajectory: &Trajectory,
@@ -532,28 +538,67 @@ impl Check<'_> {
                 r
             })
             .collect();
-        let evaluated: Vec<Result<(PointResult, StopOutcome), String>> = jobs
-            .par_iter()
-            .map(|&(i, a)| {
-                if free(i) || cancel() {
-                    return Err("two-body or cancelled".into());
+        // The impacts at the programmed speeds, [`hpea_impact::batch::LANES`] at a time
+        // through `Simulator::simulate_many` (the lumped model integrates them side by side
+        // in lanes, each bit for bit the impact `simulate` gives).
+        let mut evaluated: Vec<Evaluated> = Vec::with_capacity(jobs.len());
+        let mut pending: Vec<(usize, SweepSpec, ImpactParams)> = Vec::new();
+        for (j, &(i, a)) in jobs.iter().enumerate() {
+            if free(i) {
+                evaluated.push(Err("two-body".into()));
+                continue;
+            }
+            match self.spec(&contacts[i], a, &qdot) {
+                Ok(spec) => {
+                    let params = spec.params_for(&spec.point(0));
+                    pending.push((j, spec, params));
+                    evaluated.push(Err("not simulated".into()));
                 }
-                self.spec(&contacts[i], a, &qdot).map(|spec| {
-                    // `hpea_sweep::evaluate`, keeping what the impact says of its stop.
-                    let point = spec.point(0);
-                    let params = spec.params_for(&point);
-                    let simulated = sim.simulate(&params, a);
-                    let stop = params.stop.as_ref();
-                    let outcome = (
-                        stop.and_then(|s| s.detector()),
-                        simulated.as_ref().ok().and_then(|r| r.detection_time_s),
-                        stop.and_then(|s| s.category).map(u8::from),
-                        stop.map(|s| s.deceleration_rad_per_s2),
-                    );
-                    (hpea_sweep::assess_point(&spec, &point, simulated), outcome)
-                })
+                Err(e) => evaluated.push(Err(e)),
+            }
+        }
+        // One kind per group where possible (lanes integrate one actuator kind at a time).
+        pending.sort_by_key(|(j, _, _)| jobs[*j].1);
+        let simulated: Vec<(usize, Evaluated)> = pending
+            .par_chunks(hpea_impact::batch::LANES)
+            .flat_map_iter(|chunk| {
+                let cancelled = cancel();
+                let results = if cancelled {
+                    Vec::new()
+                } else {
+                    let many: Vec<(&ImpactParams, Actuator)> =
+                        chunk.iter().map(|(j, _, p)| (p, jobs[*j].1)).collect();
+                    sim.simulate_many(&many)
+                };
+                let mut results = results.into_iter();
+                chunk
+                    .iter()
+                    .map(|(j, spec, params)| {
+                        let Some(simulated) = results.next() else {
+                            let why = if cancelled {
+                                "cancelled"
+                            } else {
+                                "the simulator returned no result for this impact"
+                            };
+                            return (*j, Err(why.to_string()));
+                        };
+                        // `hpea_sweep::evaluate`, keeping what the impact says of its stop.
+                        let stop = params.stop.as_ref();
+                        let outcome = (
+                            stop.and_then(|s| s.detector()),
+                            simulated.as_ref().ok().and_then(|r| r.detection_time_s),
+                            stop.and_then(|s| s.category).map(u8::from),
+                            stop.map(|s| s.deceleration_rad_per_s2),
+                        );
+                        let row = hpea_sweep::assess_point(spec, &spec.point(0), simulated);
+                        (*j, Ok((row, outcome)))
+                    })
+                    .collect::<Vec<_>>()
             })
             .collect();
+        for (j, r) in simulated {
+            evaluated[j] = r;
+        }
         if cancel() {
             return Err(CellError::Cancelled);
         }
@@ -736,7 +781,7 @@ impl Check<'_> {
         trajectory: &Trajectory,
         c: &Contact,
         actuator: Actuator,
-        eval: &Result<(PointResult, StopOutcome), String>,
+        eval: &Evaluated,
         search: &Result<MaxSpeed, String>,
     ) -> Row {
         let mut row = self.empty_row(trajectory, c, actuator);

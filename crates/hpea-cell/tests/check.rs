@@ -5,7 +5,7 @@ use hpea_cell::{
     StopParams,
 };
 use hpea_contact::{ContactSurface, PressureMeasure};
-use hpea_impact::{Actuator, ImpactParams, Lumped};
+use hpea_impact::{Actuator, ImpactParams, Lumped, Simulator};
 use hpea_iso15066::{BodyRegion, LimitSet, Outcome};
 use hpea_robot::{Robot, Trajectory};
 use hpea_sweep::{ContactPoint, SpeedSearch, SweepSpec};
@@ -54,11 +54,9 @@ fn head_ahead(constrained: bool) -> RegionParams {
     }
 }
 
-fn run(constrained: bool, omega: f64) -> (hpea_cell::CheckResult, f64) {
-    run_from(constrained, omega, std::f64::consts::FRAC_PI_2 - 1.2)
-}
-
-fn run_from(constrained: bool, omega: f64, start: f64) -> (hpea_cell::CheckResult, f64) {
+/// The one-link arm, its 10 mm cover (25 kN/m) and the head ahead, with a category 1 stop
+/// (0.1 s reaction, 3 s stopping time).
+fn one_link_cell(constrained: bool) -> (Robot, Cell, StopParams) {
     let robot = Robot::from_urdf_str(ARM, &[]).unwrap();
     let covers = [CoverParams {
         link: "*".into(),
@@ -76,6 +74,15 @@ fn run_from(constrained: bool, omega: f64, start: f64) -> (hpea_cell::CheckResul
             table: None,
         },
     };
+    (robot, cell, stop)
+}
+
+fn run(constrained: bool, omega: f64) -> (hpea_cell::CheckResult, f64) {
+    run_from(constrained, omega, std::f64::consts::FRAC_PI_2 - 1.2)
+}
+
+fn run_from(constrained: bool, omega: f64, start: f64) -> (hpea_cell::CheckResult, f64) {
+    let (robot, cell, stop) = one_link_cell(constrained);
     // Rotating at omega towards +y, from `start` (1.2 rad before the head in `run`).
     let traj = Trajectory {
         time_s: vec![0.0, 0.01],
@@ -331,23 +338,7 @@ fn actuator_inertia_in_the_urdf_is_not_counted_twice() {
 /// A cancelled run returns `Cancelled`, not a result.
 #[test]
 fn a_cancelled_run_has_no_result() {
-    let robot = Robot::from_urdf_str(ARM, &[]).unwrap();
-    let covers = [CoverParams {
-        link: "*".into(),
-        thickness_m: 0.01,
-        stiffness_n_per_m: 25_000.0,
-        contact_radius_m: None,
-    }];
-    let cell = Cell::new(&robot, &covers, &[head_ahead(true)]).unwrap();
-    let stop = StopParams {
-        category: 1,
-        reaction_time_s: 0.1,
-        braking: BrakingParams {
-            deceleration_rad_per_s2: None,
-            stopping_time_s: Some(3.0),
-            table: None,
-        },
-    };
+    let (robot, cell, stop) = one_link_cell(true);
     let start = std::f64::consts::FRAC_PI_2 - 1.2;
     let traj = Trajectory {
         time_s: vec![0.0, 0.01],
@@ -373,4 +364,84 @@ fn a_cancelled_run_has_no_result() {
     assert!(check
         .run_cancellable(&traj, &Lumped::default(), &|| {}, &|| false)
         .is_ok());
+}
+
+/// The impacts at the programmed speeds go through `Simulator::simulate_many` in groups
+/// (the lumped model's lanes, mixed actuators sorted into kinds): every row equals the row
+/// of a simulator that runs each impact alone (`simulate`, the trait's default
+/// `simulate_many`), bit for bit, over more contacts than one group holds; and a simulator
+/// that tags each result with the speed and actuator it was given shows every row holding
+/// its own impact (a result booked to another job fails it).
+#[test]
+fn grouped_impacts_equal_impacts_run_alone() {
+    let (robot, cell, stop) = one_link_cell(true);
+    // Speeding up towards the head: every sample a different approach speed.
+    let start = std::f64::consts::FRAC_PI_2 - 1.2;
+    let n = 10;
+    let time_s: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
+    let q = time_s
+        .iter()
+        .map(|&t| vec![start + 0.5 * 20.0 * t * t])
+        .collect();
+    let traj = Trajectory {
+        time_s,
+        q,
+        segment: vec!["motion".into(); n],
+    };
+    let check = Check {
+        robot: &robot,
+        cell: &cell,
+        stop: &stop,
+        base: ImpactParams::paper(),
+        actuators: vec![Actuator::Hybrid, Actuator::Electric, Actuator::Pneumatic],
+        link_surfaces: vec![ContactSurface::NotGiven; robot.links.len()],
+        pressure_measure: PressureMeasure::default(),
+        limits: LimitSet::default_shared(),
+        // A coarse search: the searches are not what this test is about.
+        search: SpeedSearch {
+            scan_points: 6,
+            rel_tol: 0.2,
+            ..search()
+        },
+        actuator_inertia: ActuatorInertia::Added,
+    };
+    let grouped = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
+    let alone = |p: &ImpactParams, a: Actuator| Lumped::default().simulate(p, a);
+    let one_by_one = check.run(&traj, &alone, &|| {}).unwrap();
+    let simulated = grouped
+        .rows
+        .iter()
+        .filter(|r| r.peak_force_n.is_some_and(f64::is_finite))
+        .count();
+    assert!(
+        simulated > 2 * hpea_impact::batch::LANES,
+        "{simulated} simulated rows: too few to fill several groups"
+    );
+    let speeds: std::collections::BTreeSet<u64> = grouped
+        .rows
+        .iter()
+        .map(|r| r.contact.approach_speed_m_per_s.to_bits())
+        .collect();
+    assert!(speeds.len() > 5, "{} distinct speeds", speeds.len());
+    assert_eq!(format!("{grouped:?}"), format!("{one_by_one:?}"));
+    // Each row is booked with its own impact: a simulator that tags the peak with the
+    // speed and actuator it was given.
+    let tag = |v: f64, a: Actuator| {
+        let kind = match a {
+            Actuator::Electric => 0.0,
+            Actuator::Pneumatic => 0.25,
+            _ => 0.5,
+        };
+        1.0 + 100.0 * v + kind
+    };
+    let tagging = |p: &ImpactParams, a: Actuator| {
+        let mut r = Lumped::default().simulate(p, a)?;
+        r.peak_force_n = tag(p.simulation.speed_m_per_s, a);
+        Ok(r)
+    };
+    let tagged = check.run(&traj, &tagging, &|| {}).unwrap();
+    for r in &tagged.rows {
+        let speed = r.contact.approach_speed_m_per_s.min(10.0);
+        assert_eq!(r.peak_force_n, Some(tag(speed, r.actuator)), "{r:?}");
+    }
 }
