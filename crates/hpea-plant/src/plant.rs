@@ -184,6 +184,15 @@ impl GravitySine {
     }
 }
 
+/// Zero, the speed of a joint whose speed crosses zero within a step, behind a cold call:
+/// the optimiser then keeps the crossing test a branch (crossings are rare) rather than a
+/// select on the latency chain of the speed. The value is the same `0.0`.
+#[cold]
+#[inline(never)]
+fn stopped_rad_per_s() -> f64 {
+    0.0
+}
+
 /// `sin(x)` behind a call the optimiser does not inline: the sine intrinsic may be
 /// executed speculatively, which would evaluate it on the payload-free path too.
 #[inline(never)]
@@ -294,6 +303,35 @@ fn larger(a: f64, b: f64) -> f64 {
 
 /// A chamber group's valve states (supply, exhaust) and the time before which they hold.
 type SwitchStates = ((bool, bool), f64);
+
+/// How many runs [`Model::rest_run`] took in each pair of flow forms, `5 F1 + F2` (the
+/// tests check that every form was met).
+#[cfg(test)]
+static REST_FORMS: [std::sync::atomic::AtomicUsize; 25] =
+    [const { std::sync::atomic::AtomicUsize::new(0) }; 25];
+
+/// The instant before which neither valve pair's kept states need a look-up (averaged
+/// switching: never).
+#[inline(always)]
+fn valves_until(c: &Carried) -> f64 {
+    let [(_, a), (_, b)] = c.switch_states;
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// [`Model::flow_of`]: every valve of the chamber group shut.
+const SHUT: u8 = 0;
+/// [`Model::flow_of`]: the supply valve open, the exhaust valve shut.
+const SUPPLY: u8 = 1;
+/// [`Model::flow_of`]: the exhaust valve open, the supply valve shut.
+const EXHAUST: u8 = 2;
+/// [`Model::flow_of`]: both valves open.
+const BOTH: u8 = 3;
+/// [`Model::flow_of`]: the valves averaged over the PWM period.
+const AVERAGED: u8 = 4;
 
 /// What one step hands to the next: the state, the filters, the sine's anchor, the valve
 /// states and the last step's outputs. [`Plant::run`] keeps it in locals for a run of
@@ -651,9 +689,28 @@ impl Plant {
         while k < n {
             largest = larger(largest, c.state.theta_rad);
             if let (Some((at, true)), false) = (c.still, EVERY_STEP) {
-                // Resting: the steps start at the same angle, which `largest` holds.
+                // Resting: the steps start at the same angle, which `largest` holds. Each
+                // run of resting steps starts with one that looks the valves' states up
+                // where they may have changed; the steps after it, until the next instant
+                // at which they may change, take them as they are ([`Model::rest_run`]).
                 while k < n && m.rest_step::<EXPLICIT, CONSTRAINED>(c, &at) {
                     k += 1;
+                    if k == n {
+                        break;
+                    }
+                    let (state, filtered, taken, broke_away) = m.rest_run::<EXPLICIT, CONSTRAINED>(
+                        c.state,
+                        c.filtered,
+                        [c.switch_states[0].0, c.switch_states[1].0],
+                        &at,
+                        n - k,
+                        valves_until(c),
+                    );
+                    (c.state, c.filtered) = (state, filtered);
+                    k += taken;
+                    if broke_away {
+                        break;
+                    }
                 }
                 if k == n {
                     break;
@@ -864,9 +921,12 @@ impl Model {
             omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
                 - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
             // Crossing zero speed within a step: stop there; the stick test of the next step
-            // decides whether the joint breaks away in the other direction.
+            // decides whether the joint breaks away in the other direction. A branch, not a
+            // select ([`stopped_rad_per_s`] is cold): the test then stays off the chain from
+            // one speed to the next, which a select would lengthen by its product,
+            // comparison and mask.
             if omega * w < 0.0 {
-                omega = 0.0;
+                omega = stopped_rad_per_s();
             }
             rests = false;
         } else {
@@ -972,6 +1032,138 @@ impl Model {
             ..st
         };
         true
+    }
+
+    /// Up to `max_steps` steps of a joint that rests, each as [`Model::rest_step`] takes it,
+    /// from `state` and the filters `filtered`, with the valves' states `valve_states`
+    /// (CG1, CG2: explicit switching) that the step before looked up or kept, while the
+    /// middle of the step is before `until` (the instant before which they hold, so a
+    /// look-up would give them again). Returns the state and filters, the steps taken and
+    /// whether it stopped at a step whose stick test failed (that step not taken: it is
+    /// [`Model::step_carried`]'s). Averaged switching: `until` is ignored.
+    ///
+    /// The states are constant over the run, so it is dispatched once to a loop in which
+    /// each chamber group's flow has one form (shut, supply, exhaust, both or averaged:
+    /// [`Model::flow_of`]), the same operations as [`Model::chamber_flow`] without the
+    /// per-step tests of the states. Behind a call, by value: the run loop's state stays in
+    /// its registers.
+    #[inline(never)]
+    fn rest_run<const EXPLICIT: bool, const CONSTRAINED: bool>(
+        &self,
+        state: PlantState,
+        filtered: (f64, f64),
+        valve_states: [(bool, bool); 2],
+        at: &FromAngle,
+        max_steps: usize,
+        until: f64,
+    ) -> (PlantState, (f64, f64), usize, bool) {
+        let form = |states: (bool, bool)| -> u8 {
+            if CONSTRAINED && self.inputs.shut_all_valves {
+                SHUT
+            } else if !EXPLICIT {
+                AVERAGED
+            } else {
+                match states {
+                    (false, false) => SHUT,
+                    (true, false) => SUPPLY,
+                    (false, true) => EXHAUST,
+                    (true, true) => BOTH,
+                }
+            }
+        };
+        let forms = (form(valve_states[0]), form(valve_states[1]));
+        #[cfg(test)]
+        REST_FORMS[usize::from(forms.0) * 5 + usize::from(forms.1)]
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        macro_rules! dispatch {
+            ($(($a:ident, $b:ident)),*) => {
+                match forms {
+                    $(($a, $b) => self.rest_loop::<EXPLICIT, CONSTRAINED, $a, $b>(
+                        state, filtered, at, max_steps, until,
+                    ),)*
+                    _ => self.rest_loop::<EXPLICIT, CONSTRAINED, AVERAGED, AVERAGED>(
+                        state, filtered, at, max_steps, until,
+                    ),
+                }
+            };
+        }
+        dispatch!(
+            (SHUT, SHUT),
+            (SHUT, SUPPLY),
+            (SHUT, EXHAUST),
+            (SHUT, BOTH),
+            (SUPPLY, SHUT),
+            (SUPPLY, SUPPLY),
+            (SUPPLY, EXHAUST),
+            (SUPPLY, BOTH),
+            (EXHAUST, SHUT),
+            (EXHAUST, SUPPLY),
+            (EXHAUST, EXHAUST),
+            (EXHAUST, BOTH),
+            (BOTH, SHUT),
+            (BOTH, SUPPLY),
+            (BOTH, EXHAUST),
+            (BOTH, BOTH)
+        )
+    }
+
+    /// [`Model::rest_run`] with the chamber groups' flow forms `F1` and `F2`.
+    #[inline(always)]
+    fn rest_loop<const EXPLICIT: bool, const CONSTRAINED: bool, const F1: u8, const F2: u8>(
+        &self,
+        mut st: PlantState,
+        (mut f1, mut f2): (f64, f64),
+        at: &FromAngle,
+        max_steps: usize,
+        until: f64,
+    ) -> (PlantState, (f64, f64), usize, bool) {
+        let dt = self.p.integration.dt_s;
+        let g = self.filter_gain;
+        let [ch1, ch2] = at.chambers;
+        let locked = CONSTRAINED && self.locked_at_rad.is_some();
+        let (u1, u2) = (self.inputs.duty_cg1, self.inputs.duty_cg2);
+        let mut taken = 0;
+        let broke_away = loop {
+            if taken == max_steps || (EXPLICIT && !(st.time_s + 0.5 * dt < until)) {
+                break false;
+            }
+            let (in1, out1) = self.flow_of::<F1>(st.p1_pa, u1);
+            let (in2, out2) = self.flow_of::<F2>(st.p2_pa, u2);
+            let (_, _, net) = self.torques_nm(&st, at);
+            if !(locked || net.abs() <= self.breakaway_nm(net)) {
+                break true;
+            }
+            f1 += g * (st.p1_pa - f1);
+            f2 += g * (st.p2_pa - f2);
+            st = PlantState {
+                time_s: st.time_s + dt,
+                p1_pa: ch1.pressure_pa(st.p1_pa, in1, out1),
+                p2_pa: ch2.pressure_pa(st.p2_pa, in2, out2),
+                ..st
+            };
+            taken += 1;
+        };
+        (st, (f1, f2), taken, broke_away)
+    }
+
+    /// A chamber group's mass flows in and out at pressure `p` in the form `F`: every valve
+    /// shut ([`SHUT`]), the supply valve open ([`SUPPLY`]), the exhaust valve open
+    /// ([`EXHAUST`]), both ([`BOTH`]), or averaged over the PWM period at supply duty `u`
+    /// ([`AVERAGED`]): what [`Model::chamber_flow`] computes for those states.
+    #[inline(always)]
+    fn flow_of<const F: u8>(&self, p: f64, u: f64) -> (f64, f64) {
+        let supply = || self.supply_flow.mass_flow_kg_per_s(p);
+        let exhaust = || {
+            self.flow
+                .mass_flow_kg_per_s(p, self.p.air.atmospheric_pressure_pa)
+        };
+        match F {
+            SHUT => (0.0, 0.0),
+            SUPPLY => (supply(), 0.0),
+            EXHAUST => (0.0, exhaust()),
+            BOTH => (supply(), exhaust()),
+            _ => (u * supply(), (1.0 - u) * exhaust()),
+        }
     }
 
     /// The valves' states (explicit switching: looked up at their switching instants, or
@@ -1268,6 +1460,14 @@ mod tests {
             "{contact_force_seen} {limits_seen:?}"
         );
         assert!(steps_checked > 500_000, "{steps_checked}");
+        let forms: Vec<usize> = super::REST_FORMS
+            .iter()
+            .map(|n| n.load(std::sync::atomic::Ordering::Relaxed))
+            .collect();
+        // Every flow form of the resting runs was met, for each chamber group.
+        let met =
+            |f: usize| (0..5).any(|o| forms[f * 5 + o] > 0) && (0..5).any(|o| forms[o * 5 + f] > 0);
+        assert!((0..5).all(met), "resting runs by flow forms: {forms:?}");
         assert!(
             held_steps > steps_checked / 10 && held_steps < steps_checked * 9 / 10,
             "{held_steps} of {steps_checked} steps held still"
