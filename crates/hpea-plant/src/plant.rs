@@ -1108,6 +1108,8 @@ impl Model {
     }
 
     /// [`Model::rest_run`] with the chamber groups' flow forms `F1` and `F2`.
+    // `!(t < until)` is meant: it is true for a NaN time as well.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
     fn rest_loop<const EXPLICIT: bool, const CONSTRAINED: bool, const F1: u8, const F2: u8>(
         &self,
@@ -1124,6 +1126,7 @@ impl Model {
         let (u1, u2) = (self.inputs.duty_cg1, self.inputs.duty_cg2);
         let mut taken = 0;
         let broke_away = loop {
+            // Stops at a NaN time too (`until` is never NaN): that step is not taken here.
             if taken == max_steps || (EXPLICIT && !(st.time_s + 0.5 * dt < until)) {
                 break false;
             }
