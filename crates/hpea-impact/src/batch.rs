@@ -42,7 +42,7 @@ use crate::error::ImpactError;
 use crate::model::Actuator;
 use crate::params::ImpactParams;
 use crate::sim::{
-    penetration, simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State,
+    penetration, simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State, Verlet,
 };
 
 /// How many impacts one lane vector integrates in lockstep.
@@ -291,8 +291,10 @@ struct Slot<'a> {
 }
 
 /// The runs in the lanes, the queue that refills them, and the lanes' state between the
-/// runs' events: a lane is copied out to its run for the run's events and back after them,
-/// and only then ([`LaneRuns::unload`], [`LaneRuns::load`]).
+/// runs' events: a lane is copied out to its run for the run's events (its state and what
+/// the events read of its bookkeeping) and back after them (what the events may change),
+/// and only then ([`LaneRuns::unload_for_events`], [`LaneRuns::load_after_events`]; the
+/// rest of the bookkeeping at the run's end, [`LaneRuns::unload_result`]).
 struct LaneRuns<'a, 'j, const N: usize> {
     jobs: &'j [(&'a ImpactParams, Actuator)],
     queue: std::slice::Iter<'j, usize>,
@@ -332,30 +334,50 @@ macro_rules! each_state_field {
         f(&mut l.v_p, &mut r.v_p);
         f(&mut l.x_h, &mut r.x_h);
         f(&mut l.v_h, &mut r.v_h);
-        f(&mut l.ev.a_r, &mut r.ev.a_r);
-        f(&mut l.ev.a_p, &mut r.ev.a_p);
-        f(&mut l.ev.a_h, &mut r.ev.a_h);
-        f(&mut l.ev.f_i, &mut r.ev.f_i);
-        f(&mut l.ev.f_f, &mut r.ev.f_f);
+        each_eval_field!(&mut l.ev, &mut r.ev, f);
     }};
 }
 
-/// Lane `i` of every number and flag of an [`Observer`]: `$f` per number, `$m` per flag.
-macro_rules! each_observer_field {
+/// Lane `i` of the numbers and flags of an [`Observer`] that a run's events read or write
+/// (`Run::events`: the peak for the settling band, the contact flag, the force extremes of
+/// the settling test, the stop's flag and peak): `$f` per number, `$m` per flag.
+macro_rules! each_event_observer_field {
     ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
         let (l, r, f, m) = ($lanes, $run, $f, $m);
         f(&mut l.peak, &mut r.peak);
-        f(&mut l.n_peak, &mut r.n_peak);
-        f(&mut l.first_peak, &mut r.first_peak);
-        f(&mut l.n_first_peak, &mut r.n_first_peak);
         m(&mut l.in_contact, &mut r.in_contact);
-        m(&mut l.lost, &mut r.lost);
-        f(&mut l.lost_time, &mut r.lost_time);
-        f(&mut l.contacts, &mut r.contacts);
         m(&mut l.after_stop, &mut r.after_stop);
         f(&mut l.peak_after_stop, &mut r.peak_after_stop);
         f(&mut l.run_min, &mut r.run_min);
         f(&mut l.run_max, &mut r.run_max);
+    }};
+}
+
+/// Lane `i` of the other numbers and flags of an [`Observer`], which only the result reads
+/// (`Run::finish`): `$f` per number, `$m` per flag.
+macro_rules! each_result_observer_field {
+    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
+        let (l, r, f, m) = ($lanes, $run, $f, $m);
+        f(&mut l.n_peak, &mut r.n_peak);
+        f(&mut l.first_peak, &mut r.first_peak);
+        f(&mut l.n_first_peak, &mut r.n_first_peak);
+        m(&mut l.lost, &mut r.lost);
+        f(&mut l.lost_time, &mut r.lost_time);
+        f(&mut l.contacts, &mut r.contacts);
+    }};
+}
+
+/// Lane `i` of the fields of a [`State`] that a run's events may change (the accelerations
+/// and forces, recomputed when a held force changes; positions and velocities only read):
+/// `$f(lanes.field, run.field)` per field.
+macro_rules! each_eval_field {
+    ($lanes:expr, $run:expr, $f:expr) => {{
+        let (l, r, f) = ($lanes, $run, $f);
+        f(&mut l.a_r, &mut r.a_r);
+        f(&mut l.a_p, &mut r.a_p);
+        f(&mut l.a_h, &mut r.a_h);
+        f(&mut l.f_i, &mut r.f_i);
+        f(&mut l.f_f, &mut r.f_f);
     }};
 }
 
@@ -488,42 +510,63 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
         self.dt.0[i] = dt;
     }
 
-    /// Lane `i` from its run, after the run's events (an empty lane: zeros, out of contact).
+    /// Lane `i` from its run, all of it: a new run, or an empty lane (zeros, out of
+    /// contact).
     fn load(&mut self, i: usize) {
         let (mut st, mut obs, held, n) = match &self.slots[i] {
             Some(s) => (s.run.st, s.run.obs, (s.run.f_act, s.run.f_m), s.n as f64),
             None => (State::default(), Observer::default(), (0.0, 0.0), 0.0),
         };
-        each_state_field!(&mut self.st, &mut st, |l: &mut Lanes<N>, r: &mut f64| l.0
-            [i] =
-            *r);
-        each_observer_field!(
-            &mut self.obs,
-            &mut obs,
-            |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r,
-            |l: &mut LaneMask<N>, r: &mut bool| l.0[i] = 0u64.wrapping_sub(*r as u64)
-        );
+        let to_lane = |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r;
+        let flag_to_lane =
+            |l: &mut LaneMask<N>, r: &mut bool| l.0[i] = 0u64.wrapping_sub(*r as u64);
+        each_state_field!(&mut self.st, &mut st, to_lane);
+        each_event_observer_field!(&mut self.obs, &mut obs, to_lane, flag_to_lane);
+        each_result_observer_field!(&mut self.obs, &mut obs, to_lane, flag_to_lane);
         self.held.0 .0[i] = held.0;
         self.held.1 .0[i] = held.1;
         self.n.0[i] = n;
     }
 
-    /// Lane `i` into its run, for the run's events.
-    fn unload(&mut self, i: usize) {
+    /// Lane `i` from its run after the run's events: only what the events may change (the
+    /// accelerations and forces, the settling test's force extremes, the stop's flag and
+    /// peak, the held forces, the step); the rest is the lane's already.
+    fn load_after_events(&mut self, i: usize) {
         let Some(s) = self.slots[i].as_mut() else {
             return;
         };
-        each_state_field!(
-            &mut self.st,
-            &mut s.run.st,
-            |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i]
-        );
-        each_observer_field!(
-            &mut self.obs,
-            &mut s.run.obs,
-            |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i],
-            |l: &mut LaneMask<N>, r: &mut bool| *r = l.0[i] != 0
-        );
+        let to_lane = |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r;
+        each_eval_field!(&mut self.st.ev, &mut s.run.st.ev, to_lane);
+        let obs = &mut s.run.obs;
+        self.obs.after_stop.0[i] = 0u64.wrapping_sub(obs.after_stop as u64);
+        to_lane(&mut self.obs.peak_after_stop, &mut obs.peak_after_stop);
+        to_lane(&mut self.obs.run_min, &mut obs.run_min);
+        to_lane(&mut self.obs.run_max, &mut obs.run_max);
+        self.held.0 .0[i] = s.run.f_act;
+        self.held.1 .0[i] = s.run.f_m;
+        self.n.0[i] = s.n as f64;
+    }
+
+    /// Lane `i` into its run, for the run's events: its state and what the events read of
+    /// its bookkeeping ([`LaneRuns::unload_result`] adds the rest, for the result).
+    fn unload_for_events(&mut self, i: usize) {
+        let Some(s) = self.slots[i].as_mut() else {
+            return;
+        };
+        let from_lane = |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i];
+        let flag_from_lane = |l: &mut LaneMask<N>, r: &mut bool| *r = l.0[i] != 0;
+        each_state_field!(&mut self.st, &mut s.run.st, from_lane);
+        each_event_observer_field!(&mut self.obs, &mut s.run.obs, from_lane, flag_from_lane);
+    }
+
+    /// The rest of lane `i`'s bookkeeping into its run, for the run's result.
+    fn unload_result(&mut self, i: usize) {
+        let Some(s) = self.slots[i].as_mut() else {
+            return;
+        };
+        let from_lane = |l: &mut Lanes<N>, r: &mut f64| *r = l.0[i];
+        let flag_from_lane = |l: &mut LaneMask<N>, r: &mut bool| *r = l.0[i] != 0;
+        each_result_observer_field!(&mut self.obs, &mut s.run.obs, from_lane, flag_from_lane);
     }
 
     /// Integrates the lanes over the shortest remaining segment.
@@ -562,7 +605,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
                 continue;
             }
             let end = s.end;
-            self.unload(i);
+            self.unload_for_events(i);
             // The run's events in place (a run is large: not moved out and back).
             let s = self.slots[i].as_mut().expect("the lane has a run");
             s.run.advance(end);
@@ -571,16 +614,18 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
                 Ok(Some(end)) => {
                     s.n = s.run.n;
                     s.end = end;
+                    self.load_after_events(i);
                 }
                 Ok(None) | Err(_) => {
+                    self.unload_result(i);
                     let Some(Slot { job, run, .. }) = self.slots[i].take() else {
                         continue;
                     };
                     results[job] = Some(next.and_then(|_| run.finish()));
                     self.load_forces(i);
+                    self.load(i);
                 }
             }
-            self.load(i);
         }
     }
 }
@@ -667,16 +712,29 @@ fn steps_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
     chunk: &mut Chunk<T>,
 ) {
     let half_dt = T::splat(0.5) * dt;
-    let mut s = *st;
     let mut n = n0;
-    let mut pen_prev = penetration::<_, FREE>(&s);
+    let mut pen_prev = penetration::<_, FREE>(st);
+    // The steps carry only what the next step needs (`Verlet`); the state itself is
+    // written once, from the segment's last step.
+    let mut c = Verlet::start::<PNEUMATIC, FREE>(st, half_dt);
     let Chunk { pen, f_i } = chunk;
     let mut left = steps as usize;
     while left > 0 {
         let len = left.min(CHUNK);
-        for (p, f) in pen[..len].iter_mut().zip(&mut f_i[..len]) {
-            *p = forces.step::<PNEUMATIC, FREE>(&mut s, held, half_dt, dt);
-            *f = s.ev.f_i;
+        // The segment's last step is taken apart: its velocities and forces are the state's.
+        let carried = if len == left { len - 1 } else { len };
+        for (p, f) in pen[..carried].iter_mut().zip(&mut f_i[..carried]) {
+            *f = forces
+                .advance::<PNEUMATIC, FREE>(&mut c, held, half_dt, dt)
+                .ev
+                .f_i;
+            *p = c.penetration::<FREE>();
+        }
+        if carried < len {
+            let out = forces.advance::<PNEUMATIC, FREE>(&mut c, held, half_dt, dt);
+            c.finish::<PNEUMATIC, FREE>(st, out);
+            f_i[carried] = out.ev.f_i;
+            pen[carried] = c.penetration::<FREE>();
         }
         obs.observe_chunk(n, dt, pen_prev, &pen[..len], &f_i[..len]);
         pen_prev = pen[len - 1];
@@ -684,7 +742,6 @@ fn steps_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
         n = n + T::splat(len as f64);
         left -= len;
     }
-    *st = s;
 }
 
 /// The lane segment, out of line; on x86-64 the AVX2 build of the same code when the
