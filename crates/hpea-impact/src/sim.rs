@@ -883,6 +883,12 @@ pub(crate) struct Run<'a> {
     v0: f64,
     steps_per_sample: u64,
     delay_steps: u64,
+    /// The step of the next controller sample (a multiple of `steps_per_sample`, at least
+    /// the current step: every sample ends a segment, so no step passes one unseen).
+    next_sample: u64,
+    /// The step of the next delayed-force update, `delay_steps + k steps_per_sample`, and
+    /// its `k` (the sample whose command it delivers); pneumatic only.
+    next_delayed: (u64, usize),
     n_steps: u64,
     pub(crate) forces: Forces<f64>,
     ctrl: Controller,
@@ -1103,6 +1109,8 @@ impl<'a> Run<'a> {
             v0,
             steps_per_sample,
             delay_steps,
+            next_sample: 0,
+            next_delayed: (delay_steps, 0),
             n_steps,
             forces,
             ctrl,
@@ -1230,9 +1238,20 @@ impl<'a> Run<'a> {
             // With a trace every step ends here: the contact torque at its end.
             self.torque_sum -= self.st.ev.f_i * self.model.contact_distance_m;
         }
-        // Controller events at step n: a new sample, and the delayed pneumatic force.
+        // Controller events at step n: a new sample, and the delayed pneumatic force. The
+        // steps of the next ones are kept (the same as `n % steps_per_sample == 0` and
+        // `(n - delay_steps) % steps_per_sample == 0`, without a division per event).
+        let at_sample = n == self.next_sample;
+        if at_sample {
+            self.next_sample += steps_per_sample;
+        }
+        let (delayed_step, delayed_k) = self.next_delayed;
+        let at_delayed = pneumatic && n == delayed_step;
+        if at_delayed {
+            self.next_delayed = (delayed_step + steps_per_sample, delayed_k + 1);
+        }
         let mut changed = false;
-        if n % steps_per_sample == 0 {
+        if at_sample {
             if let Some(e) = self.non_finite(t) {
                 return Err(e);
             }
@@ -1323,9 +1342,8 @@ impl<'a> Run<'a> {
             changed = true;
         }
         let holding = self.ramp.is_none() && matches!(self.stopped_at, Some((_, AfterStop::Hold)));
-        if pneumatic && !holding && n >= delay_steps && (n - delay_steps) % steps_per_sample == 0 {
-            let k = ((n - delay_steps) / steps_per_sample) as usize;
-            if let Some(&f) = self.history.get(k) {
+        if at_delayed && !holding {
+            if let Some(&f) = self.history.get(delayed_k) {
                 self.f_act = f;
                 changed = true;
             }
@@ -1335,14 +1353,14 @@ impl<'a> Run<'a> {
                 .forces
                 .eval_for(pneumatic, free, &self.st, self.f_act, self.f_m);
         }
-        if n % steps_per_sample == 0 {
+        if at_sample {
             // The force the observer takes as held until the next sample.
             let f_a = self.f_act + self.f_m;
             if let Some(o) = self.observer.as_mut() {
                 o.hold(f_a);
             }
         }
-        if n % steps_per_sample == 0 && self.settling.is_none() {
+        if at_sample && self.settling.is_none() {
             let v_ramp = self.set_point(n as f64 * dt).1;
             let cfg = &sim.settling;
             let ctrl = &self.ctrl;
@@ -1497,15 +1515,12 @@ impl<'a> Run<'a> {
             }
         }
         // The next event: a sample, a delayed-force update, or the end of the window.
-        let next_sample = (n / steps_per_sample + 1) * steps_per_sample;
-        let next_delayed = if !pneumatic {
-            u64::MAX
-        } else if n < delay_steps {
-            delay_steps
+        let next_delayed = if pneumatic {
+            self.next_delayed.0
         } else {
-            delay_steps + ((n - delay_steps) / steps_per_sample + 1) * steps_per_sample
+            u64::MAX
         };
-        let mut end = next_sample.min(next_delayed).min(self.n_steps);
+        let mut end = self.next_sample.min(next_delayed).min(self.n_steps);
         if self.trace.is_some() {
             // Record every step: segments end there.
             end = end.min(n + 1);
