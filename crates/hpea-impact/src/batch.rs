@@ -48,14 +48,6 @@ use crate::sim::{
 /// How many impacts one lane vector integrates in lockstep.
 pub const LANES: usize = 8;
 
-/// How many impacts of a pneumatic actuator (pneumatic or hybrid: air spring and piston)
-/// one lane vector integrates when a batch has at least this many of them
-/// ([`simulate_batch`]). Their step is a longer chain of dependent operations than the
-/// electric one, so more independent lanes in flight pay (16 against 8 measured on the AMD
-/// EPYC guest, `benches/README.md`, fourth pass); with fewer such jobs the lanes would
-/// idle, and [`LANES`] are used. The results are the same whatever the lane count.
-pub const PNEUMATIC_LANES: usize = 16;
-
 /// `N` real numbers side by side; every operation is the `f64` operation per lane.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C, align(32))]
@@ -221,29 +213,13 @@ impl<const N: usize> LaneMask<N> {
 
 /// Simulates every job (parameters, actuator), the results in job order. Each result is
 /// bit-identical to [`simulate`] with the same arguments (see the module documentation);
-/// jobs of different kinds are grouped, each group integrated [`LANES`] at a time
-/// ([`PNEUMATIC_LANES`] for the pneumatic and hybrid jobs when there are at least that many).
-/// A run with a trace is simulated alone ([`simulate`]): a trace records every step.
+/// jobs of different kinds are grouped, each group integrated [`LANES`] at a time. A run
+/// with a trace is simulated alone ([`simulate`]): a trace records every step.
 pub fn simulate_batch(
     jobs: &[(&ImpactParams, Actuator)],
     options: RunOptions,
 ) -> Vec<Result<ImpactResult, ImpactError>> {
-    let (wide, narrow): (Vec<_>, Vec<_>) = jobs.iter().partition(|(_, a)| a.is_pneumatic());
-    if wide.len() < PNEUMATIC_LANES || options.record_trace {
-        return simulate_lanes::<LANES>(jobs, options);
-    }
-    let mut wide_results = simulate_lanes::<PNEUMATIC_LANES>(&wide, options).into_iter();
-    let mut narrow_results = simulate_lanes::<LANES>(&narrow, options).into_iter();
-    jobs.iter()
-        .map(|(_, a)| {
-            let from = if a.is_pneumatic() {
-                &mut wide_results
-            } else {
-                &mut narrow_results
-            };
-            from.next().expect("a result per job")
-        })
-        .collect()
+    simulate_lanes::<LANES>(jobs, options)
 }
 
 /// [`simulate_batch`] with `N` lanes per vector instead of [`LANES`] (the results are the
@@ -1014,35 +990,6 @@ mod tests {
             prop_assert_eq!(chunked.run_min.0, stepped.run_min.0);
             prop_assert_eq!(chunked.run_max.0, stepped.run_max.0);
             prop_assert!(f_i.iter().all(|f| f.0.iter().all(|x| *x >= 0.0)));
-        }
-    }
-
-    /// Enough pneumatic and hybrid jobs for the wide lanes, between electric ones and a bad
-    /// one: every result in its job's place, each the scalar run's.
-    #[test]
-    fn a_batch_with_wide_pneumatic_lanes_keeps_the_job_order() {
-        let params: Vec<ImpactParams> = (0..40)
-            .map(|i| {
-                let mut p = ImpactParams::paper();
-                p.simulation.observation = Observation::Window;
-                p.simulation.window_s = 0.02;
-                p.simulation.speed_m_per_s = 0.05 + 0.03 * i as f64;
-                if i == 17 {
-                    p.simulation.dt_s = -1.0;
-                }
-                p
-            })
-            .collect();
-        let jobs: Vec<(&ImpactParams, Actuator)> = params
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (p, Actuator::ALL[i % 3]))
-            .collect();
-        assert!(jobs.iter().filter(|(_, a)| a.is_pneumatic()).count() >= PNEUMATIC_LANES);
-        let batch = simulate_batch(&jobs, RunOptions::default());
-        assert!(matches!(batch[17], Err(ImpactError::InvalidParameter(_))));
-        for (&(p, a), b) in jobs.iter().zip(&batch) {
-            assert_eq!(bits(&simulate(p, a, RunOptions::default())), bits(b));
         }
     }
 
