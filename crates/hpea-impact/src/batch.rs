@@ -42,7 +42,7 @@ use crate::error::ImpactError;
 use crate::model::Actuator;
 use crate::params::ImpactParams;
 use crate::sim::{
-    penetration, simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State, Verlet,
+    penetration, simulate, Eval, Forces, ImpactResult, Observer, Run, RunOptions, State,
 };
 
 /// How many impacts one lane vector integrates in lockstep.
@@ -712,29 +712,16 @@ fn steps_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
     chunk: &mut Chunk<T>,
 ) {
     let half_dt = T::splat(0.5) * dt;
+    let mut s = *st;
     let mut n = n0;
-    let mut pen_prev = penetration::<_, FREE>(st);
-    // The steps carry only what the next step needs (`Verlet`); the state itself is
-    // written once, from the segment's last step.
-    let mut c = Verlet::start::<PNEUMATIC, FREE>(st, half_dt);
+    let mut pen_prev = penetration::<_, FREE>(&s);
     let Chunk { pen, f_i } = chunk;
     let mut left = steps as usize;
     while left > 0 {
         let len = left.min(CHUNK);
-        // The segment's last step is taken apart: its velocities and forces are the state's.
-        let carried = if len == left { len - 1 } else { len };
-        for (p, f) in pen[..carried].iter_mut().zip(&mut f_i[..carried]) {
-            *f = forces
-                .advance::<PNEUMATIC, FREE>(&mut c, held, half_dt, dt)
-                .ev
-                .f_i;
-            *p = c.penetration::<FREE>();
-        }
-        if carried < len {
-            let out = forces.advance::<PNEUMATIC, FREE>(&mut c, held, half_dt, dt);
-            c.finish::<PNEUMATIC, FREE>(st, out);
-            f_i[carried] = out.ev.f_i;
-            pen[carried] = c.penetration::<FREE>();
+        for (p, f) in pen[..len].iter_mut().zip(&mut f_i[..len]) {
+            *p = forces.step::<PNEUMATIC, FREE>(&mut s, held, half_dt, dt);
+            *f = s.ev.f_i;
         }
         obs.observe_chunk(n, dt, pen_prev, &pen[..len], &f_i[..len]);
         pen_prev = pen[len - 1];
@@ -742,6 +729,7 @@ fn steps_in_chunks<T: Real, const PNEUMATIC: bool, const FREE: bool>(
         n = n + T::splat(len as f64);
         left -= len;
     }
+    *st = s;
 }
 
 /// The lane segment, out of line; on x86-64 the AVX2 build of the same code when the

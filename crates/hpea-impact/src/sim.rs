@@ -409,8 +409,7 @@ impl<T: Real> Forces<T> {
     /// One velocity-Verlet step of the state `s` with the actuator forces held; returns the
     /// penetration after it (`x_r`, or `x_r - x_h` against a free body). The one
     /// description of the step: the scalar run ([`Forces::segment`]) and the lanes of
-    /// [`crate::batch`] both integrate here ([`Verlet::start`], [`Forces::advance`],
-    /// [`Verlet::finish`]; the lanes carry the [`Verlet`] from step to step).
+    /// [`crate::batch`] both integrate here.
     #[inline(always)]
     pub(crate) fn step<const PNEUMATIC: bool, const FREE: bool>(
         &self,
@@ -419,57 +418,34 @@ impl<T: Real> Forces<T> {
         half_dt: T,
         dt: T,
     ) -> T {
-        let mut c = Verlet::start::<PNEUMATIC, FREE>(s, half_dt);
-        let out = self.advance::<PNEUMATIC, FREE>(&mut c, held, half_dt, dt);
-        c.finish::<PNEUMATIC, FREE>(s, out);
-        penetration::<T, FREE>(s)
-    }
-
-    /// The step of [`Forces::step`] from the carried values `c` (positions, half-step and
-    /// predicted velocities): the positions move, the accelerations and forces after the
-    /// step are evaluated ([`StepEnd`]), and `c` is made ready for the next step (the
-    /// half-step and predicted velocities from the new velocities and accelerations). The
-    /// same IEEE operations in the same order as the step written with the state: `v_{n+1}
-    /// = v_{n+1/2} + a_{n+1} dt/2`, then `v_{n+3/2} = v_{n+1} + a_{n+1} dt/2` (the product
-    /// `a_{n+1} dt/2` once for both).
-    #[inline(always)]
-    pub(crate) fn advance<const PNEUMATIC: bool, const FREE: bool>(
-        &self,
-        c: &mut Verlet<T>,
-        held: (T, T),
-        half_dt: T,
-        dt: T,
-    ) -> StepEnd<T> {
         let (f_act, f_m) = held;
         let zero = T::splat(0.0);
-        // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt (the predicted velocity);
+        // x_{n+1} = x_n + dt (v_n + a_n dt/2); v* = v_n + a_n dt;
         // v_{n+1} = v_n + (a_n + a_{n+1}) dt/2, written with the half-step velocity.
-        c.x_r = c.x_r + c.vh_r * dt;
+        let vh_r = s.v_r + s.ev.a_r * half_dt;
+        s.x_r = s.x_r + vh_r * dt;
+        let v_pred = vh_r + s.ev.a_r * half_dt;
+        let mut vh_p = zero;
         if PNEUMATIC {
-            c.x_p = c.x_p + c.vh_p * dt;
+            vh_p = s.v_p + s.ev.a_p * half_dt;
+            s.x_p = s.x_p + vh_p * dt;
+        }
+        let (mut vh_h, mut vh_pred) = (zero, zero);
+        if FREE {
+            vh_h = s.v_h + s.ev.a_h * half_dt;
+            s.x_h = s.x_h + vh_h * dt;
+            vh_pred = vh_h + s.ev.a_h * half_dt;
+        }
+        let next = self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
+        s.v_r = vh_r + next.a_r * half_dt;
+        if PNEUMATIC {
+            s.v_p = vh_p + next.a_p * half_dt;
         }
         if FREE {
-            c.x_h = c.x_h + c.vh_h * dt;
+            s.v_h = vh_h + next.a_h * half_dt;
         }
-        let ev = self.eval::<PNEUMATIC, FREE>(c.x_r, c.v_pred, c.x_p, c.x_h, c.vh_pred, f_act, f_m);
-        let dv_r = ev.a_r * half_dt;
-        let v_r = c.vh_r + dv_r;
-        c.vh_r = v_r + dv_r;
-        c.v_pred = c.vh_r + dv_r;
-        let mut v_p = zero;
-        if PNEUMATIC {
-            let dv_p = ev.a_p * half_dt;
-            v_p = c.vh_p + dv_p;
-            c.vh_p = v_p + dv_p;
-        }
-        let mut v_h = zero;
-        if FREE {
-            let dv_h = ev.a_h * half_dt;
-            v_h = c.vh_h + dv_h;
-            c.vh_h = v_h + dv_h;
-            c.vh_pred = c.vh_h + dv_h;
-        }
-        StepEnd { v_r, v_p, v_h, ev }
+        s.ev = next;
+        penetration::<T, FREE>(s)
     }
 
     /// `steps` velocity-Verlet steps ([`Forces::step`]) from step number `n0` (as a
@@ -537,95 +513,6 @@ pub(crate) struct State<T> {
     pub(crate) x_h: T,
     pub(crate) v_h: T,
     pub(crate) ev: Eval<T>,
-}
-
-/// What one velocity-Verlet step carries to the next ([`Forces::advance`]): the positions,
-/// the half-step velocities `v_{n+1/2} = v_n + a_n dt/2` and the predicted velocities
-/// `v* = v_{n+1/2} + a_n dt/2` at which the forces after the step are evaluated. Fewer
-/// numbers than the [`State`] (the velocities and accelerations themselves are only needed
-/// where a segment ends), which keeps the lanes' step loop in registers.
-#[derive(Clone, Copy)]
-pub(crate) struct Verlet<T> {
-    pub(crate) x_r: T,
-    pub(crate) vh_r: T,
-    pub(crate) v_pred: T,
-    pub(crate) x_p: T,
-    pub(crate) vh_p: T,
-    pub(crate) x_h: T,
-    pub(crate) vh_h: T,
-    pub(crate) vh_pred: T,
-}
-
-/// The velocities and the evaluation after a step ([`Forces::advance`]).
-#[derive(Clone, Copy)]
-pub(crate) struct StepEnd<T> {
-    pub(crate) v_r: T,
-    pub(crate) v_p: T,
-    pub(crate) v_h: T,
-    pub(crate) ev: Eval<T>,
-}
-
-impl<T: Real> Verlet<T> {
-    /// The values the next step starts from, from the state: `v_{n+1/2} = v_n + a_n dt/2`,
-    /// `v* = v_{n+1/2} + a_n dt/2` (the arm, and a free body).
-    #[inline(always)]
-    pub(crate) fn start<const PNEUMATIC: bool, const FREE: bool>(s: &State<T>, half_dt: T) -> Self {
-        let zero = T::splat(0.0);
-        let vh_r = s.v_r + s.ev.a_r * half_dt;
-        let v_pred = vh_r + s.ev.a_r * half_dt;
-        let vh_p = if PNEUMATIC {
-            s.v_p + s.ev.a_p * half_dt
-        } else {
-            zero
-        };
-        let (vh_h, vh_pred) = if FREE {
-            let vh_h = s.v_h + s.ev.a_h * half_dt;
-            (vh_h, vh_h + s.ev.a_h * half_dt)
-        } else {
-            (zero, zero)
-        };
-        Verlet {
-            x_r: s.x_r,
-            vh_r,
-            v_pred,
-            x_p: s.x_p,
-            vh_p,
-            x_h: s.x_h,
-            vh_h,
-            vh_pred,
-        }
-    }
-
-    /// The state after the step that ended in `out` (`self` as [`Forces::advance`] left it);
-    /// a constrained head's or an electric actuator's unused numbers stay as they were.
-    #[inline(always)]
-    pub(crate) fn finish<const PNEUMATIC: bool, const FREE: bool>(
-        &self,
-        s: &mut State<T>,
-        out: StepEnd<T>,
-    ) {
-        s.x_r = self.x_r;
-        s.v_r = out.v_r;
-        if PNEUMATIC {
-            s.x_p = self.x_p;
-            s.v_p = out.v_p;
-        }
-        if FREE {
-            s.x_h = self.x_h;
-            s.v_h = out.v_h;
-        }
-        s.ev = out.ev;
-    }
-
-    /// The penetration after the step ([`penetration`]).
-    #[inline(always)]
-    pub(crate) fn penetration<const FREE: bool>(&self) -> T {
-        if FREE {
-            self.x_r - self.x_h
-        } else {
-            self.x_r
-        }
-    }
 }
 
 /// Contact bookkeeping, one impact or one per lane. Flags are masks; the number of contacts
