@@ -328,13 +328,19 @@ pub(crate) struct Chunk<T> {
 macro_rules! each_state_field {
     ($lanes:expr, $run:expr, $f:expr) => {{
         let (l, r, f) = ($lanes, $run, $f);
-        f(&mut l.x_r, &mut r.x_r);
-        f(&mut l.v_r, &mut r.v_r);
-        f(&mut l.x_p, &mut r.x_p);
-        f(&mut l.v_p, &mut r.v_p);
-        f(&mut l.x_h, &mut r.x_h);
-        f(&mut l.v_h, &mut r.v_h);
+        each_named_field!(&mut *l, &mut *r, f, (); [x_r, v_r, x_p, v_p, x_h, v_h]; []);
         each_eval_field!(&mut l.ev, &mut r.ev, f);
+    }};
+}
+
+/// `$f(lanes.field, run.field)` for each number named, `$m` for each flag (`()` when none
+/// is named).
+macro_rules! each_named_field {
+    ($lanes:expr, $run:expr, $f:expr, $m:expr; [$($num:ident),*]; [$($flag:ident),*]) => {{
+        let (l, r, f, m) = ($lanes, $run, $f, $m);
+        let _ = &m; // `()` when no flag is named
+        $(f(&mut l.$num, &mut r.$num);)*
+        $(m(&mut l.$flag, &mut r.$flag);)*
     }};
 }
 
@@ -342,43 +348,28 @@ macro_rules! each_state_field {
 /// (`Run::events`: the peak for the settling band, the contact flag, the force extremes of
 /// the settling test, the stop's flag and peak): `$f` per number, `$m` per flag.
 macro_rules! each_event_observer_field {
-    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
-        let (l, r, f, m) = ($lanes, $run, $f, $m);
-        f(&mut l.peak, &mut r.peak);
-        m(&mut l.in_contact, &mut r.in_contact);
-        m(&mut l.after_stop, &mut r.after_stop);
-        f(&mut l.peak_after_stop, &mut r.peak_after_stop);
-        f(&mut l.run_min, &mut r.run_min);
-        f(&mut l.run_max, &mut r.run_max);
-    }};
+    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {
+        each_named_field!($lanes, $run, $f, $m;
+            [peak, peak_after_stop, run_min, run_max]; [in_contact, after_stop])
+    };
 }
 
 /// Lane `i` of the other numbers and flags of an [`Observer`], which only the result reads
 /// (`Run::finish`): `$f` per number, `$m` per flag.
 macro_rules! each_result_observer_field {
-    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
-        let (l, r, f, m) = ($lanes, $run, $f, $m);
-        f(&mut l.n_peak, &mut r.n_peak);
-        f(&mut l.first_peak, &mut r.first_peak);
-        f(&mut l.n_first_peak, &mut r.n_first_peak);
-        m(&mut l.lost, &mut r.lost);
-        f(&mut l.lost_time, &mut r.lost_time);
-        f(&mut l.contacts, &mut r.contacts);
-    }};
+    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {
+        each_named_field!($lanes, $run, $f, $m;
+            [n_peak, first_peak, n_first_peak, lost_time, contacts]; [lost])
+    };
 }
 
 /// Lane `i` of the fields of a [`State`] that a run's events may change (the accelerations
 /// and forces, recomputed when a held force changes; positions and velocities only read):
 /// `$f(lanes.field, run.field)` per field.
 macro_rules! each_eval_field {
-    ($lanes:expr, $run:expr, $f:expr) => {{
-        let (l, r, f) = ($lanes, $run, $f);
-        f(&mut l.a_r, &mut r.a_r);
-        f(&mut l.a_p, &mut r.a_p);
-        f(&mut l.a_h, &mut r.a_h);
-        f(&mut l.f_i, &mut r.f_i);
-        f(&mut l.f_f, &mut r.f_f);
-    }};
+    ($lanes:expr, $run:expr, $f:expr) => {
+        each_named_field!($lanes, $run, $f, (); [a_r, a_p, a_h, f_i, f_f]; [])
+    };
 }
 
 impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
