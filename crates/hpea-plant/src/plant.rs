@@ -1152,21 +1152,18 @@ impl Model {
     /// A chamber group's mass flows in and out at pressure `p` in the form `F`: every valve
     /// shut ([`SHUT`]), the supply valve open ([`SUPPLY`]), the exhaust valve open
     /// ([`EXHAUST`]), both ([`BOTH`]), or averaged over the PWM period at supply duty `u`
-    /// ([`AVERAGED`]): what [`Model::chamber_flow`] computes for those states.
+    /// ([`AVERAGED`]): [`Model::chamber_flow`] for those states, which the constant `F`
+    /// folds to the one form.
     #[inline(always)]
     fn flow_of<const F: u8>(&self, p: f64, u: f64) -> (f64, f64) {
-        let supply = || self.supply_flow.mass_flow_kg_per_s(p);
-        let exhaust = || {
-            self.flow
-                .mass_flow_kg_per_s(p, self.p.air.atmospheric_pressure_pa)
+        let open = match F {
+            SHUT => Some((false, false)),
+            SUPPLY => Some((true, false)),
+            EXHAUST => Some((false, true)),
+            BOTH => Some((true, true)),
+            _ => None,
         };
-        match F {
-            SHUT => (0.0, 0.0),
-            SUPPLY => (supply(), 0.0),
-            EXHAUST => (0.0, exhaust()),
-            BOTH => (supply(), exhaust()),
-            _ => (u * supply(), (1.0 - u) * exhaust()),
-        }
+        self.chamber_flow(p, u, open, false)
     }
 
     /// The valves' states (explicit switching: looked up at their switching instants, or
