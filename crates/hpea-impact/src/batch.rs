@@ -345,12 +345,23 @@ macro_rules! each_named_field {
 }
 
 /// Lane `i` of the numbers and flags of an [`Observer`] that a run's events read or write
-/// (`Run::events`: the peak for the settling band, the contact flag, the force extremes of
-/// the settling test, the stop's flag and peak): `$f` per number, `$m` per flag.
+/// (`Run::events`: the peak for the settling band, the contact flag, and what
+/// [`each_event_written_observer_field`] names): `$f` per number, `$m` per flag.
 macro_rules! each_event_observer_field {
+    ($lanes:expr, $run:expr, $f:expr, $m:expr) => {{
+        let (l, r, f, m) = ($lanes, $run, $f, $m);
+        each_named_field!(&mut *l, &mut *r, f, m; [peak]; [in_contact]);
+        each_event_written_observer_field!(&mut *l, &mut *r, f, m);
+    }};
+}
+
+/// Lane `i` of the numbers and flags of an [`Observer`] that a run's events may write
+/// (`Run::events`: the force extremes of the settling test, the stop's flag and peak; only
+/// these come back into the lane after the events): `$f` per number, `$m` per flag.
+macro_rules! each_event_written_observer_field {
     ($lanes:expr, $run:expr, $f:expr, $m:expr) => {
         each_named_field!($lanes, $run, $f, $m;
-            [peak, peak_after_stop, run_min, run_max]; [in_contact, after_stop])
+            [peak_after_stop, run_min, run_max]; [after_stop])
     };
 }
 
@@ -527,12 +538,10 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             return;
         };
         let to_lane = |l: &mut Lanes<N>, r: &mut f64| l.0[i] = *r;
+        let flag_to_lane =
+            |l: &mut LaneMask<N>, r: &mut bool| l.0[i] = 0u64.wrapping_sub(*r as u64);
         each_eval_field!(&mut self.st.ev, &mut s.run.st.ev, to_lane);
-        let obs = &mut s.run.obs;
-        self.obs.after_stop.0[i] = 0u64.wrapping_sub(obs.after_stop as u64);
-        to_lane(&mut self.obs.peak_after_stop, &mut obs.peak_after_stop);
-        to_lane(&mut self.obs.run_min, &mut obs.run_min);
-        to_lane(&mut self.obs.run_max, &mut obs.run_max);
+        each_event_written_observer_field!(&mut self.obs, &mut s.run.obs, to_lane, flag_to_lane);
         self.held.0 .0[i] = s.run.f_act;
         self.held.1 .0[i] = s.run.f_m;
         self.n.0[i] = s.n as f64;

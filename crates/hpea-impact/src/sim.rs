@@ -1105,7 +1105,11 @@ impl<'a> Run<'a> {
 
     /// The controller events at the current step (a new sample, the delayed pneumatic
     /// force, the settling test) and the end of the next segment of held forces: `None`
-    /// when the observation is over.
+    /// when the observation is over. Of the state it changes only the accelerations and
+    /// forces (`st.ev`), of the observer only the settling test's force extremes and the
+    /// stop's flag and peak: the lanes copy only those back after it (`batch`'s
+    /// `each_eval_field`, `each_event_written_observer_field`); a new write here belongs
+    /// there too.
     pub(crate) fn events(&mut self) -> Result<Option<u64>, ImpactError> {
         let n = self.n;
         if n >= self.n_steps {
