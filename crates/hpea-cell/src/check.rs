@@ -59,7 +59,7 @@ use hpea_contact::{ContactSurface, PressureMeasure};
 use hpea_impact::{Actuator, ImpactParams, Simulator};
 use hpea_iso15066::{BodyRegion, ContactType, LimitSet, Outcome};
 use hpea_robot::{JointKind, Robot, Trajectory, Unit};
-use hpea_sweep::{ContactPoint, MaxSpeed, PointResult, SpeedSearch, SweepSpec};
+use hpea_sweep::{ContactPoint, DesignPoint, MaxSpeed, PointResult, SpeedSearch, SweepSpec};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -542,7 +542,7 @@ impl Check<'_> {
         // through `Simulator::simulate_many` (the lumped model integrates them side by side
         // in lanes, each bit for bit the impact `simulate` gives).
         let mut evaluated: Vec<Evaluated> = Vec::with_capacity(jobs.len());
-        let mut pending: Vec<(usize, SweepSpec, ImpactParams)> = Vec::new();
+        let mut pending: Vec<(usize, SweepSpec, DesignPoint, ImpactParams)> = Vec::new();
         for (j, &(i, a)) in jobs.iter().enumerate() {
             if free(i) {
                 evaluated.push(Err("two-body".into()));
@@ -550,15 +550,16 @@ impl Check<'_> {
             }
             match self.spec(&contacts[i], a, &qdot) {
                 Ok(spec) => {
-                    let params = spec.params_for(&spec.point(0));
-                    pending.push((j, spec, params));
+                    let point = spec.point(0);
+                    let params = spec.params_for(&point);
+                    pending.push((j, spec, point, params));
                     evaluated.push(Err("not simulated".into()));
                 }
                 Err(e) => evaluated.push(Err(e)),
             }
         }
         // One kind per group where possible (lanes integrate one actuator kind at a time).
-        pending.sort_by_key(|(j, _, _)| jobs[*j].1);
+        pending.sort_by_key(|(j, ..)| jobs[*j].1);
         let simulated: Vec<(usize, Evaluated)> = pending
             .par_chunks(hpea_impact::batch::LANES)
             .flat_map_iter(|chunk| {
@@ -567,13 +568,13 @@ impl Check<'_> {
                     Vec::new()
                 } else {
                     let many: Vec<(&ImpactParams, Actuator)> =
-                        chunk.iter().map(|(j, _, p)| (p, jobs[*j].1)).collect();
+                        chunk.iter().map(|(j, _, _, p)| (p, jobs[*j].1)).collect();
                     sim.simulate_many(&many)
                 };
                 let mut results = results.into_iter();
                 chunk
                     .iter()
-                    .map(|(j, spec, params)| {
+                    .map(|(j, spec, point, params)| {
                         let Some(simulated) = results.next() else {
                             let why = if cancelled {
                                 "cancelled"
@@ -590,7 +591,7 @@ impl Check<'_> {
                             stop.and_then(|s| s.category).map(u8::from),
                             stop.map(|s| s.deceleration_rad_per_s2),
                         );
-                        let row = hpea_sweep::assess_point(spec, &spec.point(0), simulated);
+                        let row = hpea_sweep::assess_point(spec, point, simulated);
                         (*j, Ok((row, outcome)))
                     })
                     .collect::<Vec<_>>()
