@@ -120,7 +120,7 @@ fn vr(v: &Vector3<f64>) -> Vector {
 
 fn finite3(field: &str, v: [f64; 3]) -> Result<[f64; 3], CellError> {
     for (i, &x) in v.iter().enumerate() {
-        hpea_fmt::within(&format!("{field}[{i}]"), x, -100.0, 100.0)?;
+        hpea_fmt::within(format_args!("{field}[{i}]"), x, -100.0, 100.0)?;
     }
     Ok(v)
 }
@@ -166,10 +166,10 @@ impl Cell {
                     "each link once",
                 ));
             }
-            hpea_fmt::within(&f("thickness_m"), c.thickness_m, 0.0, 0.5)?;
-            hpea_fmt::within(&f("stiffness_n_per_m"), c.stiffness_n_per_m, 1.0, 1e9)?;
+            hpea_fmt::within(f("thickness_m"), c.thickness_m, 0.0, 0.5)?;
+            hpea_fmt::within(f("stiffness_n_per_m"), c.stiffness_n_per_m, 1.0, 1e9)?;
             if let Some(r) = c.contact_radius_m {
-                hpea_fmt::within(&f("contact_radius_m"), r, 1e-4, 10.0)?;
+                hpea_fmt::within(f("contact_radius_m"), r, 1e-4, 10.0)?;
             }
         }
         let mut parts = Vec::new();
@@ -548,7 +548,7 @@ fn build_region(i: usize, r: &RegionParams) -> Result<Region, CellError> {
     };
     let radius = |v: Option<f64>| {
         v.ok_or_else(|| CellError::invalid(f("radius_m"), "missing", "a radius in (0, 2] m"))
-            .and_then(|x| Ok(hpea_fmt::within(&f("radius_m"), x, 1e-4, 2.0)?))
+            .and_then(|x| Ok(hpea_fmt::within(f("radius_m"), x, 1e-4, 2.0)?))
     };
     let unused = |n: &str, present: bool| {
         if present {
@@ -604,9 +604,9 @@ fn build_region(i: usize, r: &RegionParams) -> Result<Region, CellError> {
             let c = need3("center_m", r.center_m)?;
             let h = need3("half_extents_m", r.half_extents_m)?;
             for (k, &x) in h.iter().enumerate() {
-                hpea_fmt::within(&format!("{}[{k}]", f("half_extents_m")), x, 1e-4, 5.0)?;
+                hpea_fmt::within(format_args!("{}[{k}]", f("half_extents_m")), x, 1e-4, 5.0)?;
             }
-            let yaw = hpea_fmt::within(&f("yaw_deg"), r.yaw_deg.unwrap_or(0.0), -360.0, 360.0)?;
+            let yaw = hpea_fmt::within(f("yaw_deg"), r.yaw_deg.unwrap_or(0.0), -360.0, 360.0)?;
             let iso = Isometry3::new(Vector3::from(c), Vector3::z() * yaw.to_radians());
             (
                 SharedShape::cuboid(h[0], h[1], h[2]),

@@ -33,7 +33,12 @@ pub fn regions(p: &PostureParams) -> Result<Vec<RegionParams>, CellError> {
     let facing = hpea_fmt::within("person.posture.facing_deg", p.facing_deg, -360.0, 360.0)?;
     let floor = hpea_fmt::within("person.posture.floor_z_m", p.floor_z_m, -10.0, 10.0)?;
     for (i, &x) in p.position_m.iter().enumerate() {
-        hpea_fmt::within(&format!("person.posture.position_m[{i}]"), x, -100.0, 100.0)?;
+        hpea_fmt::within(
+            format_args!("person.posture.position_m[{i}]"),
+            x,
+            -100.0,
+            100.0,
+        )?;
     }
     match p.kind {
         PostureKind::StandingAtTable => standing_at_table(p.position_m, facing, h, table, floor),

@@ -206,7 +206,7 @@ impl Spread {
     /// the allowed range.
     pub fn validate(&self) -> Result<(), CoupledError> {
         for (f, v, _) in self.factors() {
-            hpea_fmt::within(&format!("robustness.{f}"), v, 0.0, 0.9)?;
+            hpea_fmt::within(format_args!("robustness.{f}"), v, 0.0, 0.9)?;
         }
         hpea_fmt::within(
             "robustness.max_pressure_noise_pa",

@@ -42,31 +42,50 @@ impl InvalidParameter {
 }
 
 /// `value` if it is finite and strictly positive.
-pub fn positive(field: &str, value: f64) -> Result<f64, InvalidParameter> {
+///
+/// The field is written out only for the error: a name built per call
+/// (`format_args!("{prefix}.dt_s")`) costs nothing when the value is good, which matters
+/// where parameters are checked once per simulated impact (sweeps of 10^5 points).
+pub fn positive(field: impl std::fmt::Display, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(InvalidParameter::new(field, value, "a finite number > 0"))
+        Err(InvalidParameter::new(
+            field.to_string(),
+            value,
+            "a finite number > 0",
+        ))
     }
 }
 
 /// `value` if it is finite and not negative (`-0.0` is returned as `0.0`, so that reports
 /// never show "-0").
-pub fn non_negative(field: &str, value: f64) -> Result<f64, InvalidParameter> {
+/// The field is written out only for the error, as in [`positive`].
+pub fn non_negative(field: impl std::fmt::Display, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() && value >= 0.0 {
         Ok(value + 0.0)
     } else {
-        Err(InvalidParameter::new(field, value, "a finite number >= 0"))
+        Err(InvalidParameter::new(
+            field.to_string(),
+            value,
+            "a finite number >= 0",
+        ))
     }
 }
 
-/// `value` if it is finite and within `[lo, hi]`.
-pub fn within(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64, InvalidParameter> {
+/// `value` if it is finite and within `[lo, hi]` (the field written out only for the
+/// error, as in [`positive`]).
+pub fn within(
+    field: impl std::fmt::Display,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<f64, InvalidParameter> {
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {
         Err(InvalidParameter::new(
-            field,
+            field.to_string(),
             value,
             format!("a finite number in {}", range(lo, hi)),
         ))

@@ -769,12 +769,15 @@ impl Default for HybridParams {
 impl FrictionParams {
     fn validate(&self, prefix: &str) -> Result<(), ImpactError> {
         non_negative(
-            &format!("{prefix}.kinetic_torque_nm"),
+            format_args!("{prefix}.kinetic_torque_nm"),
             self.kinetic_torque_nm,
         )?;
-        non_negative(&format!("{prefix}.static_torque_nm"), self.static_torque_nm)?;
         non_negative(
-            &format!("{prefix}.viscous_nm_s_per_rad"),
+            format_args!("{prefix}.static_torque_nm"),
+            self.static_torque_nm,
+        )?;
+        non_negative(
+            format_args!("{prefix}.viscous_nm_s_per_rad"),
             self.viscous_nm_s_per_rad,
         )?;
         Ok(())
@@ -999,6 +1002,36 @@ fn whole_multiple(field: &str, value: f64, step: f64) -> Result<(), ImpactError>
 #[cfg(test)]
 mod stop_tests {
     use super::*;
+
+    /// The friction fields' names are written out only for an error (`format_args!`):
+    /// each bad value names its own field under its actuator.
+    #[test]
+    fn a_bad_friction_value_names_its_actuator_and_field() {
+        type Set = fn(&mut FrictionParams);
+        let cases: [(&str, Set); 3] = [
+            ("kinetic_torque_nm", |f| f.kinetic_torque_nm = -1.0),
+            ("static_torque_nm", |f| f.static_torque_nm = f64::NAN),
+            ("viscous_nm_s_per_rad", |f| {
+                f.viscous_nm_s_per_rad = f64::NEG_INFINITY
+            }),
+        ];
+        for (field, set) in cases {
+            let mut p = ImpactParams::paper();
+            set(&mut p.electric.friction);
+            let e = p.validate().unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("invalid value for `electric.friction.{field}`: ")),
+                "{e}"
+            );
+            let mut p = ImpactParams::paper();
+            set(&mut p.pneumatic.friction);
+            let e = p.validate().unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("invalid value for `pneumatic.friction.{field}`: ")),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn a_stop_without_a_detector_or_with_two_is_rejected() {

@@ -135,34 +135,37 @@ impl Default for SettlingParams {
 impl SettlingParams {
     /// Checks every value; `prefix` is the scenario section (`simulation.settling`).
     pub fn validate(&self, prefix: &str) -> Result<(), ImpactError> {
-        within(&format!("{prefix}.hold_s"), self.hold_s, 1e-3, 10.0)?;
+        within(format_args!("{prefix}.hold_s"), self.hold_s, 1e-3, 10.0)?;
         within(
-            &format!("{prefix}.force_band_n"),
+            format_args!("{prefix}.force_band_n"),
             self.force_band_n,
             1e-6,
             100.0,
         )?;
         within(
-            &format!("{prefix}.force_band_fraction"),
+            format_args!("{prefix}.force_band_fraction"),
             self.force_band_fraction,
             0.0,
             0.1,
         )?;
         within(
-            &format!("{prefix}.velocity_band_m_per_s"),
+            format_args!("{prefix}.velocity_band_m_per_s"),
             self.velocity_band_m_per_s,
             1e-9,
             0.1,
         )?;
         within(
-            &format!("{prefix}.max_observation_s"),
+            format_args!("{prefix}.max_observation_s"),
             self.max_observation_s,
             1e-3,
             60.0,
         )?;
-        positive(&format!("{prefix}.max_excursion_m"), self.max_excursion_m)?;
+        positive(
+            format_args!("{prefix}.max_excursion_m"),
+            self.max_excursion_m,
+        )?;
         within(
-            &format!("{prefix}.max_excursion_m"),
+            format_args!("{prefix}.max_excursion_m"),
             self.max_excursion_m,
             1e-3,
             100.0,
@@ -359,5 +362,30 @@ mod tests {
         };
         let e = bad.validate("simulation.settling").unwrap_err().to_string();
         assert!(e.contains("simulation.settling.hold_s"), "{e}");
+    }
+
+    /// The field names are written out only for an error (`format_args!`): each bad value
+    /// still names its own field, under the prefix given, with the value and the range.
+    #[test]
+    fn every_bad_value_names_its_own_field_in_full() {
+        type Set = fn(&mut SettlingParams);
+        let cases: [(&str, Set); 6] = [
+            ("hold_s", |s| s.hold_s = 0.0),
+            ("force_band_n", |s| s.force_band_n = f64::NAN),
+            ("force_band_fraction", |s| s.force_band_fraction = 0.5),
+            ("velocity_band_m_per_s", |s| s.velocity_band_m_per_s = -1.0),
+            ("max_observation_s", |s| s.max_observation_s = 1e3),
+            ("max_excursion_m", |s| s.max_excursion_m = f64::INFINITY),
+        ];
+        for (field, set) in cases {
+            let mut bad = SettlingParams::default();
+            set(&mut bad);
+            let e = bad.validate("a.b").unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("invalid value for `a.b.{field}`: ")),
+                "{field}: {e}"
+            );
+            assert!(e.contains("(allowed: a finite number"), "{field}: {e}");
+        }
     }
 }

@@ -861,7 +861,7 @@ impl Robot {
                 message: "is fixed: an armature needs a movable joint".into(),
             });
         }
-        let value = hpea_fmt::non_negative(&format!("armature of {joint}"), armature)?;
+        let value = hpea_fmt::non_negative(format_args!("armature of {joint}"), armature)?;
         let mut out = self.clone();
         out.joints[j].armature = value;
         Ok(out)
