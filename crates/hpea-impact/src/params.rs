@@ -1015,19 +1015,22 @@ mod stop_tests {
                 f.viscous_nm_s_per_rad = f64::NEG_INFINITY
             }),
         ];
-        for (field, set) in cases {
+        type Friction = fn(&mut ImpactParams) -> &mut FrictionParams;
+        let actuators: [(&str, Friction); 2] = [
+            ("electric", |p| &mut p.electric.friction),
+            ("pneumatic", |p| &mut p.pneumatic.friction),
+        ];
+        for ((field, set), (actuator, friction)) in cases
+            .into_iter()
+            .flat_map(|c| actuators.into_iter().map(move |a| (c, a)))
+        {
             let mut p = ImpactParams::paper();
-            set(&mut p.electric.friction);
+            set(friction(&mut p));
             let e = p.validate().unwrap_err().to_string();
             assert!(
-                e.starts_with(&format!("invalid value for `electric.friction.{field}`: ")),
-                "{e}"
-            );
-            let mut p = ImpactParams::paper();
-            set(&mut p.pneumatic.friction);
-            let e = p.validate().unwrap_err().to_string();
-            assert!(
-                e.starts_with(&format!("invalid value for `pneumatic.friction.{field}`: ")),
+                e.starts_with(&format!(
+                    "invalid value for `{actuator}.friction.{field}`: "
+                )),
                 "{e}"
             );
         }
