@@ -45,36 +45,31 @@ impl InvalidParameter {
 ///
 /// The field is written out only for the error: a name built per call
 /// (`format_args!("{prefix}.dt_s")`) costs nothing when the value is good, which matters
-/// where parameters are checked once per simulated impact (sweeps of 10^5 points).
+/// where parameters are checked once per simulated impact (sweeps of 10^5 points); the test
+/// itself is inlined, the error built out of line ([`rejected`]).
+#[inline]
 pub fn positive(field: impl std::fmt::Display, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(InvalidParameter::new(
-            field.to_string(),
-            value,
-            "a finite number > 0",
-        ))
+        Err(rejected(&field, value, &"a finite number > 0"))
     }
 }
 
 /// `value` if it is finite and not negative (`-0.0` is returned as `0.0`, so that reports
-/// never show "-0").
-/// The field is written out only for the error, as in [`positive`].
+/// never show "-0"); the field is written out only for the error, as in [`positive`].
+#[inline]
 pub fn non_negative(field: impl std::fmt::Display, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() && value >= 0.0 {
         Ok(value + 0.0)
     } else {
-        Err(InvalidParameter::new(
-            field.to_string(),
-            value,
-            "a finite number >= 0",
-        ))
+        Err(rejected(&field, value, &"a finite number >= 0"))
     }
 }
 
-/// `value` if it is finite and within `[lo, hi]` (the field written out only for the
-/// error, as in [`positive`]).
+/// `value` if it is finite and within `[lo, hi]`; the field is written out only for the
+/// error, as in [`positive`].
+#[inline]
 pub fn within(
     field: impl std::fmt::Display,
     value: f64,
@@ -84,12 +79,23 @@ pub fn within(
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {
-        Err(InvalidParameter::new(
-            field.to_string(),
+        Err(rejected(
+            &field,
             value,
-            format!("a finite number in {}", range(lo, hi)),
+            &format_args!("a finite number in {}", range(lo, hi)),
         ))
     }
+}
+
+/// The error of [`positive`], [`non_negative`] and [`within`], out of line.
+#[cold]
+#[inline(never)]
+fn rejected(
+    field: &dyn std::fmt::Display,
+    value: f64,
+    allowed: &dyn std::fmt::Display,
+) -> InvalidParameter {
+    InvalidParameter::new(field.to_string(), value, allowed.to_string())
 }
 
 /// Magnitudes below this (except zero) are printed in scientific notation by [`short`].
