@@ -46,7 +46,7 @@ impl InvalidParameter {
 /// The field is written out only for the error: a name built per call
 /// (`format_args!("{prefix}.dt_s")`) costs nothing when the value is good, which matters
 /// where parameters are checked once per simulated impact (sweeps of 10^5 points); the test
-/// itself is inlined, the error built out of line ([`rejected`]).
+/// itself is inlined, the error built out of line (a cold function).
 #[inline]
 pub fn positive(field: impl std::fmt::Display, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() && value > 0.0 {
