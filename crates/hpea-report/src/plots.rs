@@ -12,6 +12,30 @@ use hpea_sweep::{PointResult, SweepSpec};
 
 use crate::ReportError;
 
+/// The most contact distances at which [`sweep_plots`] draws the largest permissible speed
+/// along the arm (`max_speed_along_arm.svg`). Each is a full search
+/// ([`hpea_sweep::max_speed`]: a scan from 0.005 m/s up to the first non-pass, hundreds of
+/// impacts, the slow ones the longest-running) per actuator, so that on a fine grid the one
+/// figure cost far more than the sweep itself (316 distances of the electric arm: 20 s
+/// against the sweep's 1.5 s on one core). Up to this many every distance is drawn; beyond,
+/// this many, evenly spread over the sorted distances with both ends included
+/// ([`max_speed_plot_distances`]), and the caption says so. The verdicts of the sweep are
+/// not affected: they are its rows.
+pub const MAX_SPEED_PLOT_DISTANCES: usize = 21;
+
+/// The distances of `sorted` (ascending, distinct) at which the largest permissible speed
+/// is drawn: all of them up to [`MAX_SPEED_PLOT_DISTANCES`], else that many at the indices
+/// `round(k (n - 1) / (N - 1))`, `k = 0..N` (distinct, the first and the last included).
+pub fn max_speed_plot_distances(sorted: &[f64]) -> Vec<f64> {
+    let (n, m) = (sorted.len(), MAX_SPEED_PLOT_DISTANCES);
+    if n <= m {
+        return sorted.to_vec();
+    }
+    (0..m)
+        .map(|k| sorted[(k * (n - 1) + (m - 1) / 2) / (m - 1)])
+        .collect()
+}
+
 /// One figure of [`sweep_plots`]: where it was written, what it shows, and the SVG itself
 /// (the bytes of the file), so that the report embeds it without reading the file back.
 #[derive(Debug, Clone)]
@@ -222,8 +246,12 @@ pub fn sweep_plots(
         });
         // The largest permissible speed along the arm (scan, then bisection), beside the
         // ISO/TS 15066 Annex A speed (the region's spring alone), for the
-        // first contact point's region and the first payload.
+        // first contact point's region and the first payload, at up to
+        // MAX_SPEED_PLOT_DISTANCES of the sweep's distances.
         let first = &spec.contact_points[0];
+        let n_dists = dists.len();
+        let plot_dists = max_speed_plot_distances(&dists);
+        let dists = &plot_dists;
         let mut curves = Vec::new();
         for a in &spec.actuators {
             let mut probe = spec.clone();
@@ -312,11 +340,19 @@ pub fn sweep_plots(
                 file: "max_speed_along_arm.svg".to_string(),
                 title: "Largest permissible speed along the arm".to_string(),
                 caption: format!(
-                    "Largest permissible speed [m/s] simulated ({}; solid) and the ISO/TS 15066 Annex A speed F/sqrt(mu k) with the region's Table A.3 spring and the same reflected mass (dashed) against contact distance [m], per actuator, for {} ({}) and {} kg payload; distances where no speed is resolved are left out. The two-body speed with the cover spring in series is in the summary table, not drawn.",
+                    "Largest permissible speed [m/s] simulated ({}; solid) and the ISO/TS 15066 Annex A speed F/sqrt(mu k) with the region's Table A.3 spring and the same reflected mass (dashed) against contact distance [m], per actuator, for {} ({}) and {} kg payload, at {}; distances where no speed is resolved are left out. The two-body speed with the cover spring in series is in the summary table, not drawn.",
                     hpea_sweep::SpeedSearch::MAX_SPEED.describe(),
                     first.body_region,
                     first.contact_type(),
-                    spec.payloads_kg[0]
+                    spec.payloads_kg[0],
+                    if dists.len() == n_dists {
+                        format!("each of the sweep's {n_dists} contact distances")
+                    } else {
+                        format!(
+                            "{} of the sweep's {n_dists} contact distances (evenly spread over them, both ends included; hpea max-speed gives any other)",
+                            dists.len()
+                        )
+                    }
                 ),
                 svg,
             });
@@ -391,4 +427,35 @@ pub fn tracking_plot(
         .map_err(|e| plot_err(path, e))?;
     write_svg(path, &svg)?;
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{max_speed_plot_distances, MAX_SPEED_PLOT_DISTANCES};
+
+    /// Up to the cap every distance is drawn; beyond it exactly the cap, distinct and
+    /// ascending, the first and the last distance included, spread evenly (no gap more
+    /// than one index wider than another).
+    #[test]
+    fn the_max_speed_plot_takes_every_distance_up_to_the_cap_and_spreads_the_cap_beyond() {
+        for n in 1..=MAX_SPEED_PLOT_DISTANCES {
+            let d: Vec<f64> = (0..n).map(|i| 0.3 + 0.01 * i as f64).collect();
+            assert_eq!(max_speed_plot_distances(&d), d, "n = {n}");
+        }
+        for n in (MAX_SPEED_PLOT_DISTANCES + 1)..2000 {
+            let d: Vec<f64> = (0..n).map(|i| 0.3 + 1e-4 * i as f64).collect();
+            let picked = max_speed_plot_distances(&d);
+            assert_eq!(picked.len(), MAX_SPEED_PLOT_DISTANCES, "n = {n}");
+            assert_eq!(picked[0], d[0]);
+            assert_eq!(*picked.last().unwrap(), d[n - 1], "n = {n}");
+            let idx: Vec<usize> = picked
+                .iter()
+                .map(|p| d.iter().position(|x| x == p).unwrap())
+                .collect();
+            let gaps: Vec<usize> = idx.windows(2).map(|w| w[1] - w[0]).collect();
+            assert!(gaps.iter().all(|&g| g >= 1), "n = {n}: {idx:?}");
+            let (lo, hi) = (gaps.iter().min().unwrap(), gaps.iter().max().unwrap());
+            assert!(hi - lo <= 1, "n = {n}: uneven {idx:?}");
+        }
+    }
 }

@@ -336,3 +336,82 @@ fn without_a_scene_the_summary_rows_name_no_scene_body() {
     assert_eq!(spec.contact_points.len(), 1);
     assert_eq!(spec.contact_points[0].contact_distance_m, 0.7);
 }
+
+/// The largest-permissible-speed figure searches at most `MAX_SPEED_PLOT_DISTANCES` of the
+/// sweep's contact distances (each a full search), evenly spread with both ends, and its
+/// caption says how many of how many; the sweep's rows keep every distance. The simulator
+/// records the distances it is asked for (and runs every impact at 1 m/s, which fails at
+/// once, so that each search ends after its first scan chunk).
+#[test]
+fn the_max_speed_figure_searches_at_most_the_capped_distances_and_says_so() {
+    use hpea_impact::{
+        simulate, Actuator, ImpactParams, ImpactResult, RunOptions, SimulationError,
+    };
+    use std::collections::BTreeSet;
+    use std::sync::Mutex;
+
+    let cap = hpea_report::plots::MAX_SPEED_PLOT_DISTANCES;
+    let n = cap + 4;
+    let dists: Vec<f64> = (0..n).map(|i| 0.3 + 0.025 * i as f64).collect();
+    let spec = hpea_sweep::SweepSpec {
+        base: ImpactParams::paper(),
+        actuators: vec![Actuator::Electric],
+        contact_points: dists
+            .iter()
+            .map(|&d| hpea_sweep::ContactPoint {
+                label: format!("d={d}"),
+                contact_distance_m: d,
+                body_region: hpea_iso15066::BodyRegion::SkullAndForehead,
+                constrained: true,
+                surface: hpea_sweep::ContactSurface::NotGiven,
+                cover_stiffness_n_per_m: None,
+            })
+            .collect(),
+        payloads_kg: vec![0.0],
+        speeds_m_per_s: vec![0.1],
+        pressure_measure: Default::default(),
+        limits: hpea_iso15066::LimitSet::default_shared(),
+    };
+    let lumped = hpea_impact::Lumped::default();
+    let rows =
+        hpea_sweep::evaluate_points(&spec, &lumped, hpea_sweep::Shard::ALL, Some(1)).unwrap();
+    let (_tmp, dir) = out_dir("many");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut w = csv::Writer::from_path(dir.join("results.csv")).unwrap();
+    for r in &rows {
+        w.serialize(r).unwrap();
+    }
+    w.flush().unwrap();
+    assert_eq!(rows.len(), n, "every distance is a sweep row");
+
+    let asked = Mutex::new(BTreeSet::new());
+    let sim = |p: &ImpactParams, a: Actuator| -> Result<ImpactResult, SimulationError> {
+        asked
+            .lock()
+            .unwrap()
+            .insert(p.simulation.contact_distance_m.to_bits());
+        let mut fast = p.clone();
+        fast.simulation.speed_m_per_s = 1.0;
+        Ok(simulate(&fast, a, RunOptions::default())?)
+    };
+    let figs = hpea_report::plots::sweep_plots(&spec, &dir, &sim).unwrap();
+    let searched: Vec<f64> = asked
+        .into_inner()
+        .unwrap()
+        .into_iter()
+        .map(f64::from_bits)
+        .collect();
+    assert_eq!(
+        searched,
+        hpea_report::plots::max_speed_plot_distances(&dists),
+        "the searches run at the picked distances only"
+    );
+    assert_eq!(searched.len(), cap);
+    assert_eq!((searched[0], searched[cap - 1]), (dists[0], dists[n - 1]));
+    let fig = figs
+        .iter()
+        .find(|f| f.id == "fig-speed")
+        .expect("the largest-permissible-speed figure");
+    let said = format!("at {cap} of the sweep's {n} contact distances");
+    assert!(fig.caption.contains(&said), "{}", fig.caption);
+}
