@@ -144,6 +144,10 @@ struct GravitySine {
     cos_anchor: f64,
 }
 
+/// Whether runs of steps take the steps of a moving joint in [`Model::move_run`] (else
+/// one by one in [`Model::step_carried`], the same bits).
+const MOVE_RUNS: bool = true;
+
 /// How far from its anchor [`GravitySine`] evaluates the sine by the series.
 const ANCHOR_SPAN_RAD: f64 = 1.0 / 64.0;
 
@@ -309,6 +313,38 @@ type SwitchStates = ((bool, bool), f64);
 #[cfg(test)]
 static REST_FORMS: [std::sync::atomic::AtomicUsize; 25] =
     [const { std::sync::atomic::AtomicUsize::new(0) }; 25];
+
+/// How many runs [`Model::move_run`] took in each pair of flow forms, `5 F1 + F2`.
+#[cfg(test)]
+static MOVE_FORMS: [std::sync::atomic::AtomicUsize; 25] =
+    [const { std::sync::atomic::AtomicUsize::new(0) }; 25];
+
+/// `$body` with the constants `$f1` and `$f2` the flow forms `$forms` (a pair of the forms
+/// [`SHUT`], [`SUPPLY`], [`EXHAUST`], [`BOTH`], or else [`AVERAGED`] for both): one
+/// instance of `$body` for each pair, chosen by one `match`.
+macro_rules! by_flow_forms {
+    ($forms:expr, $f1:ident, $f2:ident => $body:expr) => {
+        by_flow_forms!(@pairs $forms, $f1, $f2, $body;
+            (SHUT, SHUT), (SHUT, SUPPLY), (SHUT, EXHAUST), (SHUT, BOTH),
+            (SUPPLY, SHUT), (SUPPLY, SUPPLY), (SUPPLY, EXHAUST), (SUPPLY, BOTH),
+            (EXHAUST, SHUT), (EXHAUST, SUPPLY), (EXHAUST, EXHAUST), (EXHAUST, BOTH),
+            (BOTH, SHUT), (BOTH, SUPPLY), (BOTH, EXHAUST), (BOTH, BOTH))
+    };
+    (@pairs $forms:expr, $f1:ident, $f2:ident, $body:expr; $(($a:ident, $b:ident)),*) => {
+        match $forms {
+            $(($a, $b) => {
+                const $f1: u8 = $a;
+                const $f2: u8 = $b;
+                $body
+            })*
+            _ => {
+                const $f1: u8 = AVERAGED;
+                const $f2: u8 = AVERAGED;
+                $body
+            }
+        }
+    };
+}
 
 /// The instant before which neither valve pair's kept states need a look-up (averaged
 /// switching: never).
@@ -716,6 +752,19 @@ impl Plant {
                     break;
                 }
             }
+            if MOVE_RUNS && !EVERY_STEP && !CONSTRAINED && c.still.is_none() {
+                // Moving: the steps up to the next instant at which either pair's states
+                // may change take them as they are, until the joint is held still
+                // ([`Model::move_run`]).
+                if EXPLICIT {
+                    m.look_up_valves::<false>(c);
+                }
+                let taken = m.move_run::<EXPLICIT, CONTACT>(c, n - k, &mut largest);
+                k += taken;
+                if taken > 0 {
+                    continue;
+                }
+            }
             m.step_carried::<EXPLICIT, CONTACT, CONSTRAINED, EVERY_STEP, false, true>(c);
             k += 1;
         }
@@ -870,6 +919,27 @@ impl Model {
         &self,
         c: &mut Carried,
     ) {
+        let flows = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
+        self.step_with_flows::<CONTACT, CONSTRAINED, EVERY_STEP, OUTPUTS, HOLD>(c, flows);
+    }
+
+    /// [`Model::step_carried`] from the valves' mass flows in and out of each chamber group
+    /// at the start of the step (CG1, CG2: what [`Model::valve_flows`] gives), with
+    /// `FROM_ANGLE` what the angle gives computed at this step even where the held-still
+    /// cache holds it (the long form; [`Model::move_run`], whose steps start with the cache
+    /// empty).
+    #[inline(always)]
+    fn step_with_flows<
+        const CONTACT: bool,
+        const CONSTRAINED: bool,
+        const FROM_ANGLE: bool,
+        const OUTPUTS: bool,
+        const HOLD: bool,
+    >(
+        &self,
+        c: &mut Carried,
+        [(in1, out1), (in2, out2)]: [(f64, f64); 2],
+    ) {
         let dt = self.p.integration.dt_s;
         let st = c.state;
         let contact = if CONTACT { self.contact } else { None };
@@ -878,9 +948,8 @@ impl Model {
         } else {
             (None, None)
         };
-        let [(in1, out1), (in2, out2)] = self.valve_flows::<EXPLICIT, CONSTRAINED, EVERY_STEP>(c);
         let at = match c.still {
-            Some((at, _)) if HOLD && !EVERY_STEP => at,
+            Some((at, _)) if HOLD && !FROM_ANGLE => at,
             _ => self.at_angle(
                 contact,
                 st.theta_rad,
@@ -1047,7 +1116,7 @@ impl Model {
     /// [`Model::flow_of`]), the same operations as [`Model::chamber_flow`] without the
     /// per-step tests of the states. Behind a call, by value: the run loop's state stays in
     /// its registers.
-    #[inline(never)]
+    #[inline(always)]
     fn rest_run<const EXPLICIT: bool, const CONSTRAINED: bool>(
         &self,
         state: PlantState,
@@ -1057,6 +1126,22 @@ impl Model {
         max_steps: usize,
         until: f64,
     ) -> (PlantState, (f64, f64), usize, bool) {
+        let forms = self.flow_forms::<EXPLICIT, CONSTRAINED>(valve_states);
+        #[cfg(test)]
+        REST_FORMS[usize::from(forms.0) * 5 + usize::from(forms.1)]
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        by_flow_forms!(forms, F1, F2 => self.rest_loop::<EXPLICIT, CONSTRAINED, F1, F2>(
+            state, filtered, at, max_steps, until,
+        ))
+    }
+
+    /// The flow forms ([`Model::flow_of`]) of the chamber groups (CG1, CG2) with the valves'
+    /// states `valve_states` (explicit switching).
+    #[inline(always)]
+    fn flow_forms<const EXPLICIT: bool, const CONSTRAINED: bool>(
+        &self,
+        valve_states: [(bool, bool); 2],
+    ) -> (u8, u8) {
         let form = |states: (bool, bool)| -> u8 {
             if CONSTRAINED && self.inputs.shut_all_valves {
                 SHUT
@@ -1071,40 +1156,70 @@ impl Model {
                 }
             }
         };
-        let forms = (form(valve_states[0]), form(valve_states[1]));
+        (form(valve_states[0]), form(valve_states[1]))
+    }
+
+    /// Up to `max_steps` steps of a joint that moves, each as [`Model::step_carried`] takes
+    /// it with the held-still cache empty (the runs' form, `HOLD`, without outputs), from
+    /// the state in `c` with the valves' states kept in it (explicit switching: looked up
+    /// for the first step, [`Model::look_up_valves`]), while the middle of the step is
+    /// before the instant at which either pair's states may change ([`valves_until`]), and
+    /// until a step holds the joint still (that step taken: the cache then set). Tracks the
+    /// largest angle at the start of a step in `largest`; returns the steps taken.
+    ///
+    /// The states are constant over the run, so, as [`Model::rest_run`], it is dispatched
+    /// once to a loop in which each chamber group's flow has one form: the same operations
+    /// as [`Model::valve_flows`] without the per-step tests of the states and of each
+    /// pair's look-up time. Behind a call, with the carried state in the loop's locals.
+    #[inline(always)]
+    fn move_run<const EXPLICIT: bool, const CONTACT: bool>(
+        &self,
+        c: &mut Carried,
+        max_steps: usize,
+        largest: &mut f64,
+    ) -> usize {
+        let forms = self.flow_forms::<EXPLICIT, false>([c.switch_states[0].0, c.switch_states[1].0]);
         #[cfg(test)]
-        REST_FORMS[usize::from(forms.0) * 5 + usize::from(forms.1)]
+        MOVE_FORMS[usize::from(forms.0) * 5 + usize::from(forms.1)]
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        macro_rules! dispatch {
-            ($(($a:ident, $b:ident)),*) => {
-                match forms {
-                    $(($a, $b) => self.rest_loop::<EXPLICIT, CONSTRAINED, $a, $b>(
-                        state, filtered, at, max_steps, until,
-                    ),)*
-                    _ => self.rest_loop::<EXPLICIT, CONSTRAINED, AVERAGED, AVERAGED>(
-                        state, filtered, at, max_steps, until,
-                    ),
-                }
-            };
+        by_flow_forms!(forms, F1, F2 => self.move_loop::<EXPLICIT, CONTACT, F1, F2>(
+            c, max_steps, largest,
+        ))
+    }
+
+    /// [`Model::move_run`] with the chamber groups' flow forms `F1` and `F2`.
+    // `!(t < until)` is meant: it is true for a NaN time as well.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[inline(always)]
+    fn move_loop<const EXPLICIT: bool, const CONTACT: bool, const F1: u8, const F2: u8>(
+        &self,
+        carried: &mut Carried,
+        max_steps: usize,
+        largest: &mut f64,
+    ) -> usize {
+        let mut c = *carried;
+        let mut big = *largest;
+        let dt = self.p.integration.dt_s;
+        let until = valves_until(&c);
+        let (u1, u2) = (self.inputs.duty_cg1, self.inputs.duty_cg2);
+        let mut taken = 0;
+        // Stops at a NaN time too (`until` is never NaN): that step is not taken here.
+        while taken < max_steps && !(EXPLICIT && !(c.state.time_s + 0.5 * dt < until)) {
+            // The caller took the first step's angle already; taking it again changes nothing.
+            big = larger(big, c.state.theta_rad);
+            let flows = [
+                self.flow_of::<F1>(c.state.p1_pa, u1),
+                self.flow_of::<F2>(c.state.p2_pa, u2),
+            ];
+            self.step_with_flows::<CONTACT, false, true, false, true>(&mut c, flows);
+            taken += 1;
+            if c.still.is_some() {
+                break;
+            }
         }
-        dispatch!(
-            (SHUT, SHUT),
-            (SHUT, SUPPLY),
-            (SHUT, EXHAUST),
-            (SHUT, BOTH),
-            (SUPPLY, SHUT),
-            (SUPPLY, SUPPLY),
-            (SUPPLY, EXHAUST),
-            (SUPPLY, BOTH),
-            (EXHAUST, SHUT),
-            (EXHAUST, SUPPLY),
-            (EXHAUST, EXHAUST),
-            (EXHAUST, BOTH),
-            (BOTH, SHUT),
-            (BOTH, SUPPLY),
-            (BOTH, EXHAUST),
-            (BOTH, BOTH)
-        )
+        *carried = c;
+        *largest = big;
+        taken
     }
 
     /// [`Model::rest_run`] with the chamber groups' flow forms `F1` and `F2`.
@@ -1177,20 +1292,7 @@ impl Model {
         let st = c.state;
         let shut = CONSTRAINED && self.inputs.shut_all_valves;
         let (open1, open2) = if EXPLICIT {
-            let tm = st.time_s + 0.5 * self.p.integration.dt_s;
-            let per = self.p.valves.pwm_period_s;
-            let (d_on, d_off) = self.switching_delays_s;
-            for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
-                // False for `tm >= until` and for a NaN `tm` (`until` is never NaN).
-                let holds = tm < cached.1;
-                if EVERY_STEP {
-                    cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
-                } else if !holds {
-                    // Looked up at this valve's switching instants only: the same states as
-                    // a look-up at every step (`PwmValve::unchanged_before_s`).
-                    *cached = valve.states_until(tm, per, d_on, d_off);
-                }
-            }
+            self.look_up_valves::<EVERY_STEP>(c);
             (Some(c.switch_states[0].0), Some(c.switch_states[1].0))
         } else {
             (None, None)
@@ -1199,6 +1301,27 @@ impl Model {
             self.chamber_flow(st.p1_pa, self.inputs.duty_cg1, open1, shut),
             self.chamber_flow(st.p2_pa, self.inputs.duty_cg2, open2, shut),
         ]
+    }
+
+    /// Explicit switching: the valves' states at the middle of the step that starts in `c`,
+    /// looked up where the kept ones may have changed (at their switching instants), or at
+    /// every step with `EVERY_STEP`.
+    #[inline(always)]
+    fn look_up_valves<const EVERY_STEP: bool>(&self, c: &mut Carried) {
+        let tm = c.state.time_s + 0.5 * self.p.integration.dt_s;
+        let per = self.p.valves.pwm_period_s;
+        let (d_on, d_off) = self.switching_delays_s;
+        for (cached, valve) in c.switch_states.iter_mut().zip(&self.valves) {
+            // False for `tm >= until` and for a NaN `tm` (`until` is never NaN).
+            let holds = tm < cached.1;
+            if EVERY_STEP {
+                cached.0 = valve.is_open_with_complement(tm, per, d_on, d_off);
+            } else if !holds {
+                // Looked up at this valve's switching instants only: the same states as
+                // a look-up at every step (`PwmValve::unchanged_before_s`).
+                *cached = valve.states_until(tm, per, d_on, d_off);
+            }
+        }
     }
 
     /// The pneumatic torque (eq. 2, `(r_p A_g)(P1 - P2)` as `RackAndPinion::torque_nm`
