@@ -144,10 +144,6 @@ struct GravitySine {
     cos_anchor: f64,
 }
 
-/// Whether runs of steps take the steps of a moving joint in [`Model::move_run`] (else
-/// one by one in [`Model::step_carried`], the same bits).
-const MOVE_RUNS: bool = true;
-
 /// How far from its anchor [`GravitySine`] evaluates the sine by the series.
 const ANCHOR_SPAN_RAD: f64 = 1.0 / 64.0;
 
@@ -314,7 +310,8 @@ type SwitchStates = ((bool, bool), f64);
 static REST_FORMS: [std::sync::atomic::AtomicUsize; 25] =
     [const { std::sync::atomic::AtomicUsize::new(0) }; 25];
 
-/// How many runs [`Model::move_run`] took in each pair of flow forms, `5 F1 + F2`.
+/// How many runs [`Model::move_run`] took in each pair of flow forms, `5 F1 + F2` (the
+/// tests check that every form was met).
 #[cfg(test)]
 static MOVE_FORMS: [std::sync::atomic::AtomicUsize; 25] =
     [const { std::sync::atomic::AtomicUsize::new(0) }; 25];
@@ -752,7 +749,7 @@ impl Plant {
                     break;
                 }
             }
-            if MOVE_RUNS && !EVERY_STEP && !CONSTRAINED && c.still.is_none() {
+            if !EVERY_STEP && !CONSTRAINED && c.still.is_none() {
                 // Moving: the steps up to the next instant at which either pair's states
                 // may change take them as they are, until the joint is held still
                 // ([`Model::move_run`]).
@@ -1114,8 +1111,9 @@ impl Model {
     /// The states are constant over the run, so it is dispatched once to a loop in which
     /// each chamber group's flow has one form (shut, supply, exhaust, both or averaged:
     /// [`Model::flow_of`]), the same operations as [`Model::chamber_flow`] without the
-    /// per-step tests of the states. Behind a call, by value: the run loop's state stays in
-    /// its registers.
+    /// per-step tests of the states. Inlined into the run loop (as [`Model::move_run`]):
+    /// behind a call, each run paid the call, the dispatch and the copies of the state in
+    /// and out (about 3 % of `track`'s time, with the moving runs' calls 6 %).
     #[inline(always)]
     fn rest_run<const EXPLICIT: bool, const CONSTRAINED: bool>(
         &self,
@@ -1170,7 +1168,10 @@ impl Model {
     /// The states are constant over the run, so, as [`Model::rest_run`], it is dispatched
     /// once to a loop in which each chamber group's flow has one form: the same operations
     /// as [`Model::valve_flows`] without the per-step tests of the states and of each
-    /// pair's look-up time. Behind a call, with the carried state in the loop's locals.
+    /// pair's look-up time. Inlined into the run loop, with the carried state in the loop's
+    /// locals (behind a call, the call, the dispatch and the copy of the carried state in
+    /// and out cost more than the loop saved: moving runs are 7.7 steps long on average in
+    /// `track`, ended by a switching instant or by the joint coming to rest).
     #[inline(always)]
     fn move_run<const EXPLICIT: bool, const CONTACT: bool>(
         &self,
@@ -1178,7 +1179,8 @@ impl Model {
         max_steps: usize,
         largest: &mut f64,
     ) -> usize {
-        let forms = self.flow_forms::<EXPLICIT, false>([c.switch_states[0].0, c.switch_states[1].0]);
+        let forms =
+            self.flow_forms::<EXPLICIT, false>([c.switch_states[0].0, c.switch_states[1].0]);
         #[cfg(test)]
         MOVE_FORMS[usize::from(forms.0) * 5 + usize::from(forms.1)]
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -1583,14 +1585,21 @@ mod tests {
             "{contact_force_seen} {limits_seen:?}"
         );
         assert!(steps_checked > 500_000, "{steps_checked}");
-        let forms: Vec<usize> = super::REST_FORMS
-            .iter()
-            .map(|n| n.load(std::sync::atomic::Ordering::Relaxed))
-            .collect();
-        // Every flow form of the resting runs was met, for each chamber group.
-        let met =
-            |f: usize| (0..5).any(|o| forms[f * 5 + o] > 0) && (0..5).any(|o| forms[o * 5 + f] > 0);
-        assert!((0..5).all(met), "resting runs by flow forms: {forms:?}");
+        // Every flow form of the resting and of the moving runs was met, for each chamber
+        // group.
+        for (runs, counts) in [
+            ("resting", &super::REST_FORMS),
+            ("moving", &super::MOVE_FORMS),
+        ] {
+            let forms: Vec<usize> = counts
+                .iter()
+                .map(|n| n.load(std::sync::atomic::Ordering::Relaxed))
+                .collect();
+            let met = |f: usize| {
+                (0..5).any(|o| forms[f * 5 + o] > 0) && (0..5).any(|o| forms[o * 5 + f] > 0)
+            };
+            assert!((0..5).all(met), "{runs} runs by flow forms: {forms:?}");
+        }
         assert!(
             held_steps > steps_checked / 10 && held_steps < steps_checked * 9 / 10,
             "{held_steps} of {steps_checked} steps held still"
