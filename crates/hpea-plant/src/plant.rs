@@ -1190,8 +1190,6 @@ impl Model {
     }
 
     /// [`Model::move_run`] with the chamber groups' flow forms `F1` and `F2`.
-    // `!(t < until)` is meant: it is true for a NaN time as well.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
     fn move_loop<const EXPLICIT: bool, const CONTACT: bool, const F1: u8, const F2: u8>(
         &self,
@@ -1206,7 +1204,7 @@ impl Model {
         let (u1, u2) = (self.inputs.duty_cg1, self.inputs.duty_cg2);
         let mut taken = 0;
         // Stops at a NaN time too (`until` is never NaN): that step is not taken here.
-        while taken < max_steps && !(EXPLICIT && !(c.state.time_s + 0.5 * dt < until)) {
+        while taken < max_steps && (!EXPLICIT || c.state.time_s + 0.5 * dt < until) {
             // The caller took the first step's angle already; taking it again changes nothing.
             big = larger(big, c.state.theta_rad);
             let flows = [
