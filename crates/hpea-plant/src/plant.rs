@@ -1112,8 +1112,8 @@ impl Model {
     /// each chamber group's flow has one form (shut, supply, exhaust, both or averaged:
     /// [`Model::flow_of`]), the same operations as [`Model::chamber_flow`] without the
     /// per-step tests of the states. Inlined into the run loop (as [`Model::move_run`]):
-    /// behind a call, each run paid the call, the dispatch and the copies of the state in
-    /// and out (about 3 % of `track`'s time, with the moving runs' calls 6 %).
+    /// behind a call, each run paid the call and the copies of the state in and out
+    /// (inlining it took about 3 % off `track`'s processor time, `benches/README.md`).
     #[inline(always)]
     fn rest_run<const EXPLICIT: bool, const CONSTRAINED: bool>(
         &self,
