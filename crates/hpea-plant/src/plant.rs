@@ -122,12 +122,7 @@ pub struct Outputs {
 /// `sin(theta) = sin(theta_a) cos(d) + cos(theta_a) sin(d)
 ///             = sin(theta_a) + cos(theta_a) d - sin(theta_a) (1 - cos d) - cos(theta_a) (d - sin d)`,
 ///
-/// with `1 - cos d` and `d - sin d` by their Taylor series to `d^6` and `d^7`, evaluated by
-/// the powers of `u = d^2` (Estrin's scheme, the coefficients kept with the anchor):
-///
-/// `sin(theta) = (s + c d) + u (-s/2 - (c/6) d) + u^2 (s/24 + (c/120) d) + u^3 (-s/720 - (c/5040) d)`
-///
-/// (`s`, `c` the anchor's sine and cosine; 7 dependent operations from `d` to the sine). For
+/// with `1 - cos d` and `d - sin d` by their Taylor series to `d^6` and `d^7`: for
 /// `|d| <= ANCHOR_SPAN_RAD` (1/64 rad) the first terms left out, `d^8/8!` and `d^9/9!`,
 /// are below 1e-19, far below the rounding of the result (a few units in the last place,
 /// against the library's one; the unit test holds it within 4e-16 of `sin`). An angle
