@@ -23,7 +23,7 @@ use rand_distr::{Distribution, Normal};
 use crate::error::PlantError;
 use crate::motor::MotorMap;
 use crate::params::{PlantParams, Switching, Thermodynamics, GRAVITY_M_PER_S2};
-use crate::valve::{FlowFrom, FlowLaw, FlowParts, PwmValve};
+use crate::valve::{FlowFrom, FlowLaw, PwmValve};
 
 /// What the controller commands: supply-valve duties (the exhaust valves get `1 - u`) and
 /// the motor amplifier command.
@@ -142,10 +142,6 @@ struct GravitySine {
     sin_anchor: f64,
     /// `cos(theta_a)`.
     cos_anchor: f64,
-    /// The series' coefficients of `u`, `u^2` and `u^3` (`u = d^2`), each
-    /// `sin(theta_a) a_j + cos(theta_a) b_j d`: `-sin/2`, `-cos/6`, `sin/24`, `cos/120`,
-    /// `-sin/720`, `-cos/5040`.
-    terms: [f64; 6],
 }
 
 /// How far from its anchor [`GravitySine`] evaluates the sine by the series.
@@ -153,19 +149,10 @@ const ANCHOR_SPAN_RAD: f64 = 1.0 / 64.0;
 
 impl GravitySine {
     fn new(theta_rad: f64) -> Self {
-        let (s, c) = (sine(theta_rad), cosine(theta_rad));
         GravitySine {
             anchor_rad: theta_rad,
-            sin_anchor: s,
-            cos_anchor: c,
-            terms: [
-                s * -0.5,
-                c * (-1.0 / 6.0),
-                s * (1.0 / 24.0),
-                c * (1.0 / 120.0),
-                s * (-1.0 / 720.0),
-                c * (-1.0 / 5040.0),
-            ],
+            sin_anchor: sine(theta_rad),
+            cos_anchor: cosine(theta_rad),
         }
     }
 
@@ -189,14 +176,11 @@ impl GravitySine {
         }
         let u = d * d;
         let u2 = u * u;
-        let k = &self.terms;
-        // sin(theta_a) cos d + cos(theta_a) sin d by the powers of u = d^2 (Estrin's
-        // scheme: the dependent operations from d to the sine are 7, not 9).
-        let b0 = self.sin_anchor + self.cos_anchor * d;
-        let b1 = k[0] + k[1] * d;
-        let b2 = k[2] + k[3] * d;
-        let b3 = k[4] + k[5] * d;
-        (b0 + u * b1) + (u2 * b2 + (u2 * u) * b3)
+        // 1 - cos d = d^2/2 - d^4/24 + d^6/720, d - sin d = d^3/6 - d^5/120 + d^7/5040.
+        let one_minus_cos = u * 0.5 - u2 * (1.0 / 24.0 - u * (1.0 / 720.0));
+        let d_minus_sin = (d * u) * ((1.0 / 6.0 - u * (1.0 / 120.0)) + u2 * (1.0 / 5040.0));
+        let (s, c) = (self.sin_anchor, self.cos_anchor);
+        s + (c * d - (s * one_minus_cos + c * d_minus_sin))
     }
 }
 
@@ -286,33 +270,11 @@ struct ChamberStep {
 }
 
 impl ChamberStep {
-    /// The pressure one step on, from the pressure `p` and the mass flows in and out
-    /// (`None`: that valve shut), each flow's factor multiplied into the gain first:
-    /// `(P kept - (gain_out k_out) x_out) + (gain_in k_in) x_in` for the flows `k x`
-    /// ([`FlowParts`]). The same step as `P kept + (gain_in mdot_in - gain_out mdot_out)`,
-    /// rounded differently: the factor's product is off the chain from one pressure to the
-    /// next, which then holds one product and one sum after the flow law's square root (not
-    /// two products and two sums). A shut valve's term is `+0` out and `-0` in, which the
-    /// sums leave out exactly (`x - 0` and `x + (-0)` are `x`), so the forms in which a
-    /// valve is known shut ([`Model::flow_of`]) compile to the shorter sum, the same bits.
+    /// The pressure one step on, from the pressure `p` and the mass flows in and out.
     #[inline(always)]
-    fn pressure_pa(&self, p: f64, inflow: Option<FlowParts>, outflow: Option<FlowParts>) -> f64 {
-        let gained = |gain: f64, f: FlowParts| (gain * f.factor) * f.of_pressures;
-        let into = inflow.map_or(-0.0, |f| gained(self.gain_in, f));
-        let out_of = outflow.map_or(0.0, |f| gained(self.gain_out, f));
-        (p * self.kept - out_of) + into
+    fn pressure_pa(&self, p: f64, m_in: f64, m_out: f64) -> f64 {
+        p * self.kept + (self.gain_in * m_in - self.gain_out * m_out)
     }
-}
-
-/// A chamber group's mass flows in (supply valve) and out (exhaust valve), `None` where the
-/// valve is shut.
-type GroupFlows = (Option<FlowParts>, Option<FlowParts>);
-
-/// The net mass flow into a chamber group (a shut valve passes nothing).
-#[inline(always)]
-fn net_flow_kg_per_s((inflow, outflow): GroupFlows) -> f64 {
-    let kg = |f: Option<FlowParts>| f.map_or(0.0, FlowParts::kg_per_s);
-    kg(inflow) - kg(outflow)
 }
 
 /// What a step takes from the link angle and speed at its start alone: both chambers'
@@ -447,9 +409,6 @@ struct Model {
     dt_per_inertia_s_per_kg_m2: f64,
     /// `d_p m_p g dt / I_total`: the step's change of `omega` per unit of `sin(theta)`.
     gravity_dt_per_inertia_rad_per_s: f64,
-    /// `d_p m_p g dt^2 / I_total`: the step's change of `theta` per unit of `sin(theta)`
-    /// (through `omega`).
-    gravity_dt2_per_inertia_rad: f64,
     limits_rad: (f64, f64),
     /// The Karnopp breakaway torques, positive and negative: the static friction, or the
     /// kinetic one where that is larger.
@@ -555,11 +514,6 @@ impl Plant {
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2
                 * (dt / params.total_inertia_kg_m2()),
-            gravity_dt2_per_inertia_rad: params.mechanics.payload_distance_m
-                * params.mechanics.payload_mass_kg
-                * GRAVITY_M_PER_S2
-                * (dt / params.total_inertia_kg_m2())
-                * dt,
             gravity_nm: params.mechanics.payload_distance_m
                 * params.mechanics.payload_mass_kg
                 * GRAVITY_M_PER_S2,
@@ -908,17 +862,20 @@ impl Model {
     /// averaged or explicitly switched (`open` = supply, exhaust states), or none with every
     /// valve shut (`shut`).
     #[inline(always)]
-    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>, shut: bool) -> GroupFlows {
+    fn chamber_flow(&self, p: f64, u: f64, open: Option<(bool, bool)>, shut: bool) -> (f64, f64) {
         if shut {
-            return (None, None);
+            return (0.0, 0.0);
         }
         let a = &self.p.air;
-        let supply = || self.supply_flow.mass_flow_parts(p);
-        let exhaust = || self.flow.mass_flow_parts(p, a.atmospheric_pressure_pa);
+        let supply = || self.supply_flow.mass_flow_kg_per_s(p);
+        let exhaust = || self.flow.mass_flow_kg_per_s(p, a.atmospheric_pressure_pa);
         match open {
-            None => (Some(supply().scaled(u)), Some(exhaust().scaled(1.0 - u))),
+            None => (u * supply(), (1.0 - u) * exhaust()),
             // A shut valve passes nothing: its flow is not evaluated.
-            Some((s, e)) => (s.then(supply), e.then(exhaust)),
+            Some((s, e)) => (
+                if s { supply() } else { 0.0 },
+                if e { exhaust() } else { 0.0 },
+            ),
         }
     }
 
@@ -978,7 +935,7 @@ impl Model {
     >(
         &self,
         c: &mut Carried,
-        [(in1, out1), (in2, out2)]: [GroupFlows; 2],
+        [(in1, out1), (in2, out2)]: [(f64, f64); 2],
     ) {
         let dt = self.p.integration.dt_s;
         let st = c.state;
@@ -1011,19 +968,14 @@ impl Model {
         let tau_f;
         // Whether the joint rests: locked, or stuck by the stick test (`omega = 0`).
         let rests;
-        // The angle at the end of the step where the kinetic branch computes it (else
-        // `theta + omega dt`).
-        let moved;
         if let Some(w_p) = prescribed_omega {
             tau_f = 0.0;
             omega = w_p;
             rests = false;
-            moved = None;
         } else if locked_at_rad.is_some() {
             tau_f = net;
             omega = 0.0;
             rests = true;
-            moved = None;
         } else if w.abs() > m.zero_velocity_band_rad_per_s {
             tau_f = if w > 0.0 {
                 m.positive_kinetic_friction_nm
@@ -1032,8 +984,8 @@ impl Model {
             } + m.viscous_friction_nm_s_per_rad * w;
             // `w + (net - tau_f) dt / I` with the gravity term taken out of the bracket, so
             // that the sine is followed by one product and one difference only.
-            let without_gravity = w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2;
-            omega = without_gravity - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
+            omega = (w + (rest - tau_f) * self.dt_per_inertia_s_per_kg_m2)
+                - self.gravity_dt_per_inertia_rad_per_s * sin_theta;
             // Crossing zero speed within a step: stop there; the stick test of the next step
             // decides whether the joint breaks away in the other direction. A branch, not a
             // select ([`stopped_rad_per_s`] is cold): the test then stays off the chain from
@@ -1041,15 +993,6 @@ impl Model {
             // comparison and mask.
             if omega * w < 0.0 {
                 omega = stopped_rad_per_s();
-                moved = None;
-            } else {
-                // `theta + omega dt` with `omega`'s gravity term taken out as well, so that
-                // the sine is followed by one product and one difference on the chain from
-                // one angle to the next (not two of each).
-                moved = Some(
-                    (st.theta_rad + without_gravity * dt)
-                        - self.gravity_dt2_per_inertia_rad * sin_theta,
-                );
             }
             rests = false;
         } else {
@@ -1062,9 +1005,8 @@ impl Model {
                 tau_f = breakaway * net.signum();
                 omega = w + (net - tau_f) * self.dt_per_inertia_s_per_kg_m2;
             }
-            moved = None;
         }
-        let mut theta = moved.unwrap_or(st.theta_rad + omega * dt);
+        let mut theta = st.theta_rad + omega * dt;
         if let Some(th) = locked_at_rad {
             theta = th;
         } else if theta < self.limits_rad.0 {
@@ -1091,8 +1033,8 @@ impl Model {
                 motor_torque_nm: tau_m,
                 gravity_torque_nm: tau_g,
                 friction_torque_nm: tau_f,
-                mdot_cg1_kg_per_s: net_flow_kg_per_s((in1, out1)),
-                mdot_cg2_kg_per_s: net_flow_kg_per_s((in2, out2)),
+                mdot_cg1_kg_per_s: in1 - out1,
+                mdot_cg2_kg_per_s: in2 - out2,
                 contact_force_n: at.contact_force,
             };
         }
@@ -1328,7 +1270,7 @@ impl Model {
     /// ([`AVERAGED`]): [`Model::chamber_flow`] for those states, which the constant `F`
     /// folds to the one form.
     #[inline(always)]
-    fn flow_of<const F: u8>(&self, p: f64, u: f64) -> GroupFlows {
+    fn flow_of<const F: u8>(&self, p: f64, u: f64) -> (f64, f64) {
         let open = match F {
             SHUT => Some((false, false)),
             SUPPLY => Some((true, false)),
@@ -1346,7 +1288,7 @@ impl Model {
     fn valve_flows<const EXPLICIT: bool, const CONSTRAINED: bool, const EVERY_STEP: bool>(
         &self,
         c: &mut Carried,
-    ) -> [GroupFlows; 2] {
+    ) -> [(f64, f64); 2] {
         let st = c.state;
         let shut = CONSTRAINED && self.inputs.shut_all_valves;
         let (open1, open2) = if EXPLICIT {

@@ -76,15 +76,8 @@ impl FlowLaw {
     /// Mass flow from `p_up` to `p_down`, as [`iso6358_mass_flow_kg_per_s`] says.
     #[inline]
     pub fn mass_flow_kg_per_s(&self, p_up: f64, p_down: f64) -> f64 {
-        self.mass_flow_parts(p_up, p_down).kg_per_s()
-    }
-
-    /// [`FlowLaw::mass_flow_kg_per_s`] as the product of a factor of the region and what
-    /// the pressures give ([`FlowParts`]).
-    #[inline]
-    pub fn mass_flow_parts(&self, p_up: f64, p_down: f64) -> FlowParts {
         if p_up < p_down {
-            self.forward(p_down, p_up).reversed()
+            -self.forward(p_down, p_up)
         } else {
             self.forward(p_up, p_down)
         }
@@ -92,72 +85,16 @@ impl FlowLaw {
 
     /// The flow for `p_up >= p_down` (or a NaN pressure, which gives NaN).
     #[inline]
-    fn forward(&self, p_up: f64, p_down: f64) -> FlowParts {
+    fn forward(&self, p_up: f64, p_down: f64) -> f64 {
         if p_up <= 0.0 {
-            FlowParts::ZERO
+            0.0
         } else if p_down <= self.critical_ratio * p_up {
-            FlowParts {
-                factor: self.choked_per_pa,
-                of_pressures: p_up,
-            }
+            self.choked_per_pa * p_up
         } else if p_down <= self.laminar_ratio * p_up {
-            FlowParts {
-                factor: self.subsonic_factor,
-                of_pressures: ((p_up - p_down) * (p_down + self.one_minus_two_critical * p_up))
-                    .sqrt(),
-            }
+            self.subsonic_factor
+                * ((p_up - p_down) * (p_down + self.one_minus_two_critical * p_up)).sqrt()
         } else {
-            FlowParts {
-                factor: self.laminar_per_pa,
-                of_pressures: p_up - p_down,
-            }
-        }
-    }
-}
-
-/// A mass flow of [`FlowLaw`] as `factor * of_pressures`: the region's constant factor
-/// (`C rho0 sqrt(T0/T)`, its subsonic or its laminar form, negated for a reverse flow) and
-/// what the pressures give (`p_up`, the square root of the subsonic law, `p_up - p_down`).
-/// The plant's pressure step multiplies the factor into the chamber's gain, off the chain
-/// from one pressure to the next (`ChamberStep` in `plant.rs`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlowParts {
-    /// The region's constant factor, kg/(s Pa) (kg/s for a choked flow from a kept
-    /// upstream pressure, [`FlowFrom`]).
-    pub factor: f64,
-    /// What the pressures give, Pa (1 for a choked flow from a kept upstream pressure).
-    pub of_pressures: f64,
-}
-
-impl FlowParts {
-    /// No flow.
-    pub const ZERO: FlowParts = FlowParts {
-        factor: 0.0,
-        of_pressures: 0.0,
-    };
-
-    /// The mass flow, `factor * of_pressures`.
-    #[inline(always)]
-    pub fn kg_per_s(self) -> f64 {
-        self.factor * self.of_pressures
-    }
-
-    /// The flow the other way: the factor negated (`-(a b)` is `(-a) b` bit for bit).
-    #[inline(always)]
-    fn reversed(self) -> FlowParts {
-        FlowParts {
-            factor: -self.factor,
-            ..self
-        }
-    }
-
-    /// The flow scaled by `u` (the duty of averaged switching): `u * factor` times what the
-    /// pressures give.
-    #[inline(always)]
-    pub fn scaled(self, u: f64) -> FlowParts {
-        FlowParts {
-            factor: u * self.factor,
-            ..self
+            self.laminar_per_pa * (p_up - p_down)
         }
     }
 }
@@ -197,33 +134,17 @@ impl FlowFrom {
     /// Mass flow from the kept upstream pressure to `p_down`.
     #[inline]
     pub fn mass_flow_kg_per_s(&self, p_down: f64) -> f64 {
-        self.mass_flow_parts(p_down).kg_per_s()
-    }
-
-    /// [`FlowFrom::mass_flow_kg_per_s`] as [`FlowParts`] (a choked flow as the kept choked
-    /// flow times 1).
-    #[inline]
-    pub fn mass_flow_parts(&self, p_down: f64) -> FlowParts {
         let p_up = self.p_up;
         if p_up < p_down {
-            self.law.forward(p_down, p_up).reversed()
+            -self.law.forward(p_down, p_up)
         } else if p_up <= 0.0 {
-            FlowParts::ZERO
+            0.0
         } else if p_down <= self.choked_below_pa {
-            FlowParts {
-                factor: self.choked_kg_per_s,
-                of_pressures: 1.0,
-            }
+            self.choked_kg_per_s
         } else if p_down <= self.laminar_above_pa {
-            FlowParts {
-                factor: self.law.subsonic_factor,
-                of_pressures: ((p_up - p_down) * (p_down + self.subsonic_offset_pa)).sqrt(),
-            }
+            self.law.subsonic_factor * ((p_up - p_down) * (p_down + self.subsonic_offset_pa)).sqrt()
         } else {
-            FlowParts {
-                factor: self.law.laminar_per_pa,
-                of_pressures: p_up - p_down,
-            }
+            self.law.laminar_per_pa * (p_up - p_down)
         }
     }
 }
