@@ -563,26 +563,19 @@ impl Check<'_> {
         let simulated: Vec<(usize, Evaluated)> = pending
             .par_chunks(hpea_impact::batch::LANES)
             .flat_map_iter(|chunk| {
-                let cancelled = cancel();
-                let results = if cancelled {
-                    Vec::new()
-                } else {
-                    let many: Vec<(&ImpactParams, Actuator)> =
-                        chunk.iter().map(|(j, _, _, p)| (p, jobs[*j].1)).collect();
-                    sim.simulate_many(&many)
-                };
-                let mut results = results.into_iter();
-                chunk
-                    .iter()
-                    .map(|(j, spec, point, params)| {
-                        let Some(simulated) = results.next() else {
-                            let why = if cancelled {
-                                "cancelled"
-                            } else {
-                                "the simulator returned no result for this impact"
-                            };
-                            return (*j, Err(why.to_string()));
-                        };
+                if cancel() {
+                    return chunk
+                        .iter()
+                        .map(|(j, ..)| (*j, Err("cancelled".to_string())))
+                        .collect::<Vec<_>>();
+                }
+                let many: Vec<(&ImpactParams, Actuator)> =
+                    chunk.iter().map(|(j, _, _, p)| (p, jobs[*j].1)).collect();
+                // One result per impact, or an error for each (`simulate_each`).
+                hpea_impact::simulate_each(sim, &many)
+                    .into_iter()
+                    .zip(chunk)
+                    .map(|(simulated, (j, spec, point, params))| {
                         // `hpea_sweep::evaluate`, keeping what the impact says of its stop.
                         let stop = params.stop.as_ref();
                         let outcome = (

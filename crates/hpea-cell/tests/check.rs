@@ -366,6 +366,44 @@ fn a_cancelled_run_has_no_result() {
         .is_ok());
 }
 
+/// The one-link arm speeding up towards the clamped head (every sample a different approach
+/// speed, more clamped rows than one group of lanes holds), for the three actuators.
+fn accelerating_into_the_head() -> Trajectory {
+    let start = std::f64::consts::FRAC_PI_2 - 1.2;
+    let n = 10;
+    let time_s: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
+    let q = time_s
+        .iter()
+        .map(|&t| vec![start + 0.5 * 20.0 * t * t])
+        .collect();
+    Trajectory {
+        time_s,
+        q,
+        segment: vec!["motion".into(); n],
+    }
+}
+
+/// The check of [`accelerating_into_the_head`] in `one_link_cell(true)`, three actuators,
+/// with a coarse speed search (the searches are not what those tests are about).
+fn three_actuator_check<'a>(robot: &'a Robot, cell: &'a Cell, stop: &'a StopParams) -> Check<'a> {
+    Check {
+        robot,
+        cell,
+        stop,
+        base: ImpactParams::paper(),
+        actuators: vec![Actuator::Hybrid, Actuator::Electric, Actuator::Pneumatic],
+        link_surfaces: vec![ContactSurface::NotGiven; robot.links.len()],
+        pressure_measure: PressureMeasure::default(),
+        limits: LimitSet::default_shared(),
+        search: SpeedSearch {
+            scan_points: 6,
+            rel_tol: 0.2,
+            ..search()
+        },
+        actuator_inertia: ActuatorInertia::Added,
+    }
+}
+
 /// The impacts at the programmed speeds go through `Simulator::simulate_many` in groups
 /// (the lumped model's lanes, mixed actuators sorted into kinds): every row equals the row
 /// of a simulator that runs each impact alone (`simulate`, the trait's default
@@ -375,36 +413,8 @@ fn a_cancelled_run_has_no_result() {
 #[test]
 fn grouped_impacts_equal_impacts_run_alone() {
     let (robot, cell, stop) = one_link_cell(true);
-    // Speeding up towards the head: every sample a different approach speed.
-    let start = std::f64::consts::FRAC_PI_2 - 1.2;
-    let n = 10;
-    let time_s: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
-    let q = time_s
-        .iter()
-        .map(|&t| vec![start + 0.5 * 20.0 * t * t])
-        .collect();
-    let traj = Trajectory {
-        time_s,
-        q,
-        segment: vec!["motion".into(); n],
-    };
-    let check = Check {
-        robot: &robot,
-        cell: &cell,
-        stop: &stop,
-        base: ImpactParams::paper(),
-        actuators: vec![Actuator::Hybrid, Actuator::Electric, Actuator::Pneumatic],
-        link_surfaces: vec![ContactSurface::NotGiven; robot.links.len()],
-        pressure_measure: PressureMeasure::default(),
-        limits: LimitSet::default_shared(),
-        // A coarse search: the searches are not what this test is about.
-        search: SpeedSearch {
-            scan_points: 6,
-            rel_tol: 0.2,
-            ..search()
-        },
-        actuator_inertia: ActuatorInertia::Added,
-    };
+    let traj = accelerating_into_the_head();
+    let check = three_actuator_check(&robot, &cell, &stop);
     let grouped = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
     let alone = |p: &ImpactParams, a: Actuator| Lumped::default().simulate(p, a);
     let one_by_one = check.run(&traj, &alone, &|| {}).unwrap();
@@ -443,5 +453,56 @@ fn grouped_impacts_equal_impacts_run_alone() {
     for r in &tagged.rows {
         let speed = r.contact.approach_speed_m_per_s.min(10.0);
         assert_eq!(r.peak_force_n, Some(tag(speed, r.actuator)), "{r:?}");
+    }
+}
+
+/// A simulator whose `simulate_many` gives fewer results than it was asked for (the last of
+/// each group dropped) cannot say which result is whose: every row of such a group is an
+/// ERROR that says so, never a PASS, including rows that pass with their own impact (the
+/// electric arm's slower contacts); a result shifted onto another row would have given
+/// that row another speed's verdict.
+#[test]
+fn rows_of_a_group_the_simulator_miscounted_are_errors_not_passes() {
+    struct DropsTheLast;
+    impl Simulator for DropsTheLast {
+        fn simulate(
+            &self,
+            p: &ImpactParams,
+            a: Actuator,
+        ) -> Result<hpea_impact::ImpactResult, hpea_impact::SimulationError> {
+            Lumped::default().simulate(p, a)
+        }
+        fn simulate_many(
+            &self,
+            jobs: &[(&ImpactParams, Actuator)],
+        ) -> Vec<Result<hpea_impact::ImpactResult, hpea_impact::SimulationError>> {
+            let mut r = Lumped::default().simulate_many(jobs);
+            r.pop();
+            r
+        }
+    }
+    let (robot, cell, stop) = one_link_cell(true);
+    let traj = accelerating_into_the_head();
+    let check = three_actuator_check(&robot, &cell, &stop);
+    let whole = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
+    let short = check.run(&traj, &DropsTheLast, &|| {}).unwrap();
+    assert_eq!(whole.rows.len(), short.rows.len());
+    let passes_with_their_impact = whole
+        .rows
+        .iter()
+        .filter(|r| r.verdict == Outcome::Pass)
+        .count();
+    assert!(
+        passes_with_their_impact >= 1,
+        "no row passes with its own impact: the test would not see a PASS kept without one"
+    );
+    for s in &short.rows {
+        assert_eq!(s.verdict, Outcome::Error, "{s:?}");
+        assert_eq!(s.peak_force_n, None, "{s:?}");
+        assert!(
+            s.note.contains("results for") && s.note.contains("so none of them can be booked"),
+            "{}",
+            s.note
+        );
     }
 }

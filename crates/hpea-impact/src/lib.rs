@@ -52,4 +52,4 @@ pub use params::{
 };
 pub use settle::{Observation, SettledBy, Settling, SettlingParams};
 pub use sim::{simulate, simulate_all, ImpactResult, ObserverTrace, RunOptions, Trace};
-pub use simulator::{Lumped, SimulationError, Simulator};
+pub use simulator::{simulate_each, Lumped, ResultCountMismatch, SimulationError, Simulator};

@@ -464,7 +464,8 @@ pub fn evaluate(spec: &SweepSpec, point: &DesignPoint, sim: &dyn Simulator) -> P
 
 /// Evaluates several design points with one [`Simulator::simulate_many`] call (the lumped
 /// model integrates them side by side in lanes, [`hpea_impact::batch`]); every row is the
-/// one [`evaluate`] gives, in the order of `points`.
+/// one [`evaluate`] gives, in the order of `points`. A simulator that returns another number
+/// of results than points gives an ERROR row for every point ([`hpea_impact::simulate_each`]).
 pub fn evaluate_many(
     spec: &SweepSpec,
     points: &[DesignPoint],
@@ -476,7 +477,7 @@ pub fn evaluate_many(
         .zip(points)
         .map(|(p, pt)| (p, pt.actuator))
         .collect();
-    sim.simulate_many(&jobs)
+    hpea_impact::simulate_each(sim, &jobs)
         .into_iter()
         .zip(points)
         .map(|(r, pt)| assess_point(spec, pt, r))
@@ -1752,6 +1753,49 @@ mod tests {
             speeds_m_per_s: vec![0.25],
             pressure_measure: PressureMeasure::Peak,
             limits: LimitSet::default_shared(),
+        }
+    }
+
+    /// A simulator whose `simulate_many` drops a result gives every point of the call an
+    /// ERROR row (`simulate_each`), none a verdict from another point's impact: not one row
+    /// is missing and not one is a PASS, where the whole simulator passes the electric point.
+    #[test]
+    fn a_miscounting_simulator_gives_error_rows_not_verdicts() {
+        struct DropsOne;
+        impl Simulator for DropsOne {
+            fn simulate(
+                &self,
+                p: &ImpactParams,
+                a: Actuator,
+            ) -> Result<hpea_impact::ImpactResult, hpea_impact::SimulationError> {
+                hpea_impact::Lumped::default().simulate(p, a)
+            }
+            fn simulate_many(
+                &self,
+                jobs: &[(&ImpactParams, Actuator)],
+            ) -> Vec<Result<hpea_impact::ImpactResult, hpea_impact::SimulationError>> {
+                let mut r = hpea_impact::Lumped::default().simulate_many(jobs);
+                let _dropped = r.remove(0);
+                r
+            }
+        }
+        let mut s = spec();
+        s.speeds_m_per_s = vec![0.1, 0.25];
+        let points: Vec<DesignPoint> = (0..s.len()).map(|i| s.point(i)).collect();
+        let whole = evaluate_many(&s, &points, &hpea_impact::Lumped::default());
+        assert!(
+            whole.iter().any(|r| r.verdict == Outcome::Pass),
+            "{whole:?}"
+        );
+        let rows = evaluate_many(&s, &points, &DropsOne);
+        assert_eq!(rows.len(), points.len());
+        for r in &rows {
+            assert_eq!(r.verdict, Outcome::Error, "{r:?}");
+            assert!(
+                r.note.contains("so none of them can be booked"),
+                "{}",
+                r.note
+            );
         }
     }
 
