@@ -1132,6 +1132,13 @@ impl<'a> Run<'a> {
         // Controller events at step n: a new sample, and the delayed pneumatic force. The
         // steps of the next ones are kept (the same as `n % steps_per_sample == 0` and
         // `(n - delay_steps) % steps_per_sample == 0`, without a division per event).
+        // Every sample and delayed-force update ends a segment, so none is ever passed.
+        debug_assert!(
+            n <= self.next_sample && (!pneumatic || n <= self.next_delayed.0),
+            "step {n} passed a controller event (next sample {}, next delayed force {})",
+            self.next_sample,
+            self.next_delayed.0
+        );
         let at_sample = n == self.next_sample;
         if at_sample {
             self.next_sample += steps_per_sample;
