@@ -50,11 +50,11 @@
 //!    whose threshold is above `F_bound` (a position-error detector always fires in the end,
 //!    since the desired position keeps moving).
 //!
-//!    *Caveat*: the discrete Karnopp model (eq. 31) lets the stuck joint creep at up to the
-//!    zero-velocity band, where friction can do work of either sign (at most
-//!    `F_s * band` watts). That is a modelling artefact, not physics; the band absorbs it,
-//!    and `validation` checks the settled verdict against a 5 s observation at every point
-//!    of a 61-point sweep.
+//!    *Stick*: Karnopp's stuck branch sets the arm's velocity and acceleration to zero
+//!    (Karnopp 1985), so a stuck arm does not creep and friction does no work: the energy
+//!    can only decrease. A stuck arm (and, for the pneumatic and hybrid arms, a piston at
+//!    rest) under a drive fixed for good is at a fixed point: its force is every later
+//!    force, and that is the bound.
 //! 2. **Stationary** (the desired position no longer moves: zero approach speed, or frozen
 //!    by a protective stop with `track`). For the whole hold time [`SettlingParams::hold_s`]
 //!    the contact force stayed within the band, and at every sample every velocity (relative

@@ -318,28 +318,27 @@ pub(crate) struct Eval<T> {
 }
 
 impl<T: Real> Forces<T> {
-    /// Karnopp friction (eq. 31). `f_drive = F_cont - F_i` is the net force on the arm
-    /// other than friction. Inside the zero-velocity band the joint sticks while the net
-    /// force stays below `f_s`: friction then cancels it exactly.
+    /// Karnopp friction (eq. 31; Karnopp 1985). `f_drive = F_cont - F_i` is the net force on
+    /// the arm other than friction. Inside the zero-velocity band the joint sticks while the
+    /// net force stays below `f_s`: friction then cancels it exactly, and the returned mask
+    /// says so (the step then sets the arm's velocity and acceleration to zero, so that a
+    /// stuck arm keeps its position and friction does no work: [`Forces::step`]).
     #[inline(always)]
-    fn friction(&self, v: T, f_drive: T) -> T {
+    fn friction(&self, v: T, f_drive: T) -> (T, T::Mask) {
         // Each arm only when some lane takes it: for `f64` a branch, for lanes a test of the
         // lanes (one arm when every lane slides or every lane is in the band). The same
         // value either way: the select picks the arm each lane takes.
         let slip = v.abs().gt(self.band);
+        let holds = f_drive.abs().lt(self.f_s);
         let mut f_f = T::splat(0.0);
         if T::any(slip) {
             f_f = self.f_k.copysign(v) + self.k_v * v;
         }
         if T::any(!slip) {
-            let stick = T::pick(
-                f_drive.abs().lt(self.f_s),
-                || f_drive,
-                || self.f_s.copysign(f_drive),
-            );
+            let stick = T::pick(holds, || f_drive, || self.f_s.copysign(f_drive));
             f_f = T::select(slip, f_f, stick);
         }
-        f_f
+        (f_f, !slip & holds)
     }
 
     /// Eqs. 39-44. `f_act` is the held `F_e` (electric) or delivered `F_p`; `f_m` the held
@@ -355,7 +354,7 @@ impl<T: Real> Forces<T> {
         v_h: T,
         f_act: T,
         f_m: T,
-    ) -> Eval<T> {
+    ) -> (Eval<T>, T::Mask) {
         let zero = T::splat(0.0);
         // Penetration of the cover into the body: against a constrained head `x_r` itself,
         // against a free body the relative displacement (two-body model of Annex A).
@@ -369,23 +368,25 @@ impl<T: Real> Forces<T> {
         if PNEUMATIC {
             let f_spring = self.k_air * (x_p - x_r);
             let f_cont = f_spring + f_m;
-            let f_f = self.friction(v_r, f_cont - f_i);
-            Eval {
-                a_r: (f_cont - f_f - f_i) * self.inv_m_arm,
+            let (f_f, stuck) = self.friction(v_r, f_cont - f_i);
+            let ev = Eval {
+                a_r: T::select(stuck, zero, (f_cont - f_f - f_i) * self.inv_m_arm),
                 a_p: (f_act - f_spring) * self.inv_m_piston,
                 a_h,
                 f_i,
                 f_f,
-            }
+            };
+            (ev, stuck)
         } else {
-            let f_f = self.friction(v_r, f_act - f_i);
-            Eval {
-                a_r: (f_act - f_f - f_i) * self.inv_m_arm,
+            let (f_f, stuck) = self.friction(v_r, f_act - f_i);
+            let ev = Eval {
+                a_r: T::select(stuck, zero, (f_act - f_f - f_i) * self.inv_m_arm),
                 a_p: zero,
                 a_h,
                 f_i,
                 f_f,
-            }
+            };
+            (ev, stuck)
         }
     }
 
@@ -404,6 +405,7 @@ impl<T: Real> Forces<T> {
             (false, true) => self.eval::<false, true>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
             (false, false) => self.eval::<false, false>(x_r, v_r, x_p, x_h, v_h, f_act, f_m),
         }
+        .0
     }
 
     /// One velocity-Verlet step of the state `s` with the actuator forces held; returns the
@@ -436,8 +438,11 @@ impl<T: Real> Forces<T> {
             s.x_h = s.x_h + vh_h * dt;
             vh_pred = vh_h + s.ev.a_h * half_dt;
         }
-        let next = self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
-        s.v_r = vh_r + next.a_r * half_dt;
+        let (next, stuck) =
+            self.eval::<PNEUMATIC, FREE>(s.x_r, v_pred, s.x_p, s.x_h, vh_pred, f_act, f_m);
+        // Karnopp's stuck branch: the arm is at rest (velocity and acceleration zero), not
+        // creeping inside the zero-velocity band.
+        s.v_r = T::select(stuck, zero, vh_r + next.a_r * half_dt);
         if PNEUMATIC {
             s.v_p = vh_p + next.a_p * half_dt;
         }
@@ -1324,7 +1329,17 @@ impl<'a> Run<'a> {
                     f_m,
                     pneumatic,
                 };
-                let (f_bound, x_max, v_max) = energy_bound(&self.bound_consts, &snap);
+                // A stuck arm (Karnopp's stuck branch: velocity and acceleration exactly
+                // zero, and a piston at rest) under a drive fixed for good is at a fixed
+                // point: the same state every later step, so its force is every later force.
+                let stuck_rest = st.v_r == 0.0
+                    && st.ev.a_r == 0.0
+                    && (!pneumatic || (st.v_p == 0.0 && st.ev.a_p == 0.0));
+                let (f_bound, x_max, v_max) = if stuck_rest {
+                    (st.ev.f_i, st.x_r, 0.0)
+                } else {
+                    energy_bound(&self.bound_consts, &snap)
+                };
                 // Saturation that stays: the lower bound of every later unclipped command.
                 // A detector that has not fired must be one that never can: a force
                 // threshold above every later force.
