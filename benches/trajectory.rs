@@ -134,6 +134,7 @@ fn trajectory(c: &mut Criterion) {
             limits: Arc::clone(&LimitSet::default_shared()),
             search: hpea_sweep::SpeedSearch::MAX_SPEED,
             actuator_inertia: ActuatorInertia::Added,
+            whole_arm: Default::default(),
         };
         group.bench_function(name, |b| {
             b.iter(|| {

@@ -107,6 +107,8 @@ pub struct Check<'a> {
     pub search: SpeedSearch,
     /// Whether the URDF already holds the driving actuator's rotating inertia.
     pub actuator_inertia: ActuatorInertia,
+    /// The whole-arm model's drives and options (`[robot.drives]`).
+    pub whole_arm: crate::arm::WholeArm,
 }
 
 /// One contact found along the motion (before any actuator is simulated).
@@ -196,6 +198,18 @@ pub struct Row {
     /// The deceleration of stop categories 1 and 2 on the driving joint, rad/s^2
     /// ([`crate::StopParams::deceleration_rad_per_s2`]).
     pub stop_deceleration_rad_per_s2: Option<f64>,
+    /// Which model judged the row: `whole-arm` (every joint's drive, gravity, the whole
+    /// arm's mass) or `driving-joint` (the lumped model on the driving joint alone).
+    pub model: &'static str,
+    /// A clamped contact's static clamp bound: the largest force the arm can press along
+    /// the normal at rest with every drive within its limit, gravity included, N
+    /// ([`hpea_arm::static_clamp_force`]).
+    pub static_clamp_force_n: Option<f64>,
+    /// The simulated force left on the body once the run came to rest (after the stop), N.
+    pub force_left_n: Option<f64>,
+    /// The standard's figure beside the verdict: the ISO/TS 15066 Annex A two-body peak
+    /// force with the cover in series at the row's speed (free regions), N. Never the verdict.
+    pub two_body_force_n: Option<f64>,
 }
 
 /// What a clamped contact's impact says about its protective stop: the detector, when it
@@ -522,13 +536,17 @@ impl Check<'_> {
                 && (c.approach_speed_m_per_s.is_nan()
                     || c.approach_speed_m_per_s <= MIN_APPROACH_SPEED_M_PER_S)
         };
+        // The whole-arm model judges every electric contact (issue 23); the other actuators
+        // have no joint-level model of their own here and keep the driving joint's lumped
+        // model, at best INCONCLUSIVE ([`Check::lumped_is_not_a_pass`]).
+        let whole = |i: usize, a: Actuator| a == Actuator::Electric && !resting(i);
         let free =
             |i: usize| resting(i) || !self.cell.regions[contacts[i].region].params.constrained;
         let searches: Vec<Result<MaxSpeed, String>> = unique
             .par_iter()
             .map(|&(i, a)| {
-                if free(i) || cancel() {
-                    return Err("two-body or cancelled".into());
+                if free(i) || whole(i, a) || cancel() {
+                    return Err("two-body, whole-arm or cancelled".into());
                 }
                 let r = self.spec(&contacts[i], a, &qdot).and_then(|spec| {
                     hpea_sweep::max_speed(&spec, a, 0, 0.0, sim, &self.search)
@@ -544,8 +562,8 @@ impl Check<'_> {
         let mut evaluated: Vec<Evaluated> = Vec::with_capacity(jobs.len());
         let mut pending: Vec<(usize, SweepSpec, DesignPoint, ImpactParams)> = Vec::new();
         for (j, &(i, a)) in jobs.iter().enumerate() {
-            if free(i) {
-                evaluated.push(Err("two-body".into()));
+            if free(i) || whole(i, a) {
+                evaluated.push(Err("two-body or whole-arm".into()));
                 continue;
             }
             match self.spec(&contacts[i], a, &qdot) {
@@ -593,11 +611,30 @@ impl Check<'_> {
         for (j, r) in simulated {
             evaluated[j] = r;
         }
+        // The whole-arm rows, each with its own speed search.
+        let mut arm_rows: Vec<Option<Row>> = jobs
+            .par_iter()
+            .map(|&(i, a)| {
+                if !whole(i, a) {
+                    return None;
+                }
+                if cancel() {
+                    return Some(self.empty_row(trajectory, &contacts[i], a));
+                }
+                let row = self.whole_arm_row(trajectory, &contacts[i], &qdot);
+                progress();
+                Some(row)
+            })
+            .collect();
         if cancel() {
             return Err(CellError::Cancelled);
         }
         let mut rows = Vec::with_capacity(jobs.len());
         for (j, &(i, a)) in jobs.iter().enumerate() {
+            if let Some(row) = arm_rows[j].take() {
+                rows.push(row);
+                continue;
+            }
             rows.push(if resting(i) {
                 let mut row = self.empty_row(trajectory, &contacts[i], a);
                 row.verdict = Outcome::Inconclusive;
@@ -609,15 +646,15 @@ impl Check<'_> {
                 );
                 row
             } else if free(i) {
-                self.two_body_row(trajectory, &contacts[i], a, &qdot)
+                Self::lumped_is_not_a_pass(self.two_body_row(trajectory, &contacts[i], a, &qdot))
             } else {
-                self.row(
+                Self::lumped_is_not_a_pass(self.row(
                     trajectory,
                     &contacts[i],
                     a,
                     &evaluated[j],
                     &searches[key_of[j]],
-                )
+                ))
             });
         }
         let summary = self.summarise(trajectory, contacts.len(), &rows, horizon);
@@ -660,6 +697,10 @@ impl Check<'_> {
             detection_time_s: None,
             stop_category: None,
             stop_deceleration_rad_per_s2: None,
+            model: "driving-joint",
+            static_clamp_force_n: None,
+            force_left_n: None,
+            two_body_force_n: None,
         }
     }
 
@@ -841,6 +882,255 @@ impl Check<'_> {
             }
         }
         row
+    }
+
+    /// A row judged by a model that leaves out the rest of the arm (the driving joint's
+    /// lumped model: the other joints rigid, no gravity; or the closed-form two-body model):
+    /// not a PASS. Its PASS is INCONCLUSIVE and says why.
+    fn lumped_is_not_a_pass(mut row: Row) -> Row {
+        if row.verdict == Outcome::Pass {
+            row.verdict = Outcome::Inconclusive;
+            if !row.note.is_empty() {
+                row.note.push_str("; ");
+            }
+            row.note.push_str(&format!(
+                "judged by the {} actuator's lumped model on the driving joint alone (the other joints rigid, no gravity): the whole-arm model has electric joint drives only, so this is not a PASS",
+                row.actuator
+            ));
+        }
+        row
+    }
+
+    /// A contact judged by the whole-arm model (issue 23, [`crate::arm`]): the impact at the
+    /// programmed speed, the speed scale from the same model's speed search (every slower
+    /// evaluated speed passes), the static clamp bound of a clamped contact, the force left
+    /// on the body, and the Annex A two-body figures beside a free contact's verdict.
+    fn whole_arm_row(&self, trajectory: &Trajectory, c: &Contact, qdot: &[Vec<f64>]) -> Row {
+        let mut row = self.empty_row(trajectory, c, Actuator::Electric);
+        row.model = "whole-arm";
+        if let Err(msg) = self.fill_whole_arm_row(trajectory, c, qdot, &mut row) {
+            row.verdict = Outcome::Error;
+            row.note = format!("not evaluated: {msg}");
+        }
+        row
+    }
+
+    fn fill_whole_arm_row(
+        &self,
+        trajectory: &Trajectory,
+        c: &Contact,
+        qdot: &[Vec<f64>],
+        row: &mut Row,
+    ) -> Result<(), String> {
+        let k = c.sample;
+        let config = self
+            .robot
+            .configuration(&trajectory.q[k], &qdot[k])
+            .map_err(|e| e.to_string())?;
+        let region = &self.cell.regions[c.region].params;
+        let data = self.limits.region(region.region);
+        let part_cover = self
+            .cell
+            .parts
+            .iter()
+            .find(|p| p.link == c.link)
+            .map(|p| p.cover.stiffness_n_per_m);
+        let mut cp = self.base.contact.clone();
+        cp.body_stiffness_n_per_m = data.spring_constant_n_per_m;
+        if let Some(kc) = part_cover {
+            cp.cover_stiffness_n_per_m = kc;
+        }
+        cp.body_mass_kg = (!region.constrained).then_some(data.effective_mass_kg);
+        let contact = cp.model();
+        let body = if region.constrained {
+            hpea_arm::BodySupport::Clamped
+        } else {
+            hpea_arm::BodySupport::Free {
+                effective_mass_kg: data.effective_mass_kg,
+            }
+        };
+        let free: Vec<String> = self.robot.free_joints().map(|j| j.name.clone()).collect();
+        let decel: Vec<f64> = (0..free.len())
+            .map(|i| self.stop.deceleration_rad_per_s2(i, &free, qdot[k][i]))
+            .collect();
+        let driving = free.iter().position(|n| *n == c.driving_joint);
+        let stop = self.stop.impact_stop(
+            self.base.stop.as_ref(),
+            driving.map_or(decel[0], |d| decel[d]),
+        );
+        let stated = |j: &str| {
+            self.robot
+                .joints
+                .iter()
+                .any(|x| x.name == j && x.armature > 0.0)
+        };
+        let inputs = crate::arm::Inputs {
+            robot: self.robot,
+            base: &self.base,
+            whole_arm: &self.whole_arm,
+            add_actuator_inertia: self.actuator_inertia == ActuatorInertia::Added,
+            stated_armature: &stated,
+        };
+        let (arm, clamp) = crate::arm::build(
+            &inputs,
+            &config,
+            c.link,
+            &c.point_link_m,
+            &c.normal,
+            &qdot[k],
+            &decel,
+            body,
+            contact,
+        )?;
+        let sim = crate::arm::simulation(&self.base, stop.clone());
+        let v0 = c.approach_speed_m_per_s;
+        let point = ContactPoint {
+            label: region.name.clone(),
+            contact_distance_m: c.lever_arm_m,
+            body_region: region.region,
+            constrained: region.constrained,
+            surface: self.link_surfaces[c.link],
+            cover_stiffness_n_per_m: part_cover,
+        };
+        let judge = |v: f64| -> (PointResult, Option<hpea_arm::ArmImpactResult>) {
+            let mut pr = PointResult {
+                index: 0,
+                actuator: Actuator::Electric,
+                speed_m_per_s: v,
+                contact_distance_m: c.lever_arm_m,
+                payload_kg: 0.0,
+                body_region: region.region,
+                contact_point: region.name.clone(),
+                contact_type: point.contact_type(),
+                peak_force_n: None,
+                settled: false,
+                observed_s: None,
+                force_bound_n: None,
+                limit_n: self
+                    .limits
+                    .force_limit_n(region.region, point.contact_type()),
+                margin_n: None,
+                peak_pressure_pa: None,
+                pressure_limit_pa: self
+                    .limits
+                    .pressure_limit_pa(region.region, point.contact_type()),
+                pressure_margin_pa: None,
+                pressure_verdict: None,
+                verdict: Outcome::Error,
+                note: String::new(),
+            };
+            match hpea_arm::simulate(&arm.with_speed_scale(v / v0), &sim) {
+                Ok(r) => {
+                    pr.observed_s = Some(r.observed_s);
+                    hpea_sweep::assess_observed(
+                        &self.limits,
+                        &point,
+                        self.pressure_measure,
+                        &r.observed_contact(),
+                        r.peak_force_n,
+                        &mut pr,
+                    );
+                    (pr, Some(r))
+                }
+                Err(e) => {
+                    pr.note = e.to_string();
+                    (pr, None)
+                }
+            }
+        };
+        let (pr, run) = judge(v0);
+        let run = run.ok_or_else(|| pr.note.clone())?;
+        row.peak_force_n = pr.peak_force_n;
+        row.limit_n = pr.limit_n;
+        row.peak_pressure_pa = pr.peak_pressure_pa;
+        row.pressure_limit_pa = pr.pressure_limit_pa;
+        row.verdict = pr.verdict;
+        row.detector = stop.detector();
+        row.detection_time_s = run.detection_time_s;
+        row.stop_category = stop.category.map(u8::from);
+        row.stop_deceleration_rad_per_s2 = Some(stop.deceleration_rad_per_s2);
+        row.force_left_n = run.settled.then_some(run.final_force_n);
+        let mut notes: Vec<String> = Vec::new();
+        if !pr.note.is_empty() {
+            notes.push(pr.note.clone());
+        }
+        if region.constrained {
+            row.static_clamp_force_n = clamp.force_n;
+            match (clamp.force_n, clamp.limiting_joint) {
+                (Some(f), j) => notes.push(format!(
+                    "static clamp bound {f:.1} N{}",
+                    j.map(|j| format!(" (limited by `{}`)", free[j]))
+                        .unwrap_or_default()
+                )),
+                (None, _) => notes.push(clamp.note.clone().unwrap_or_default()),
+            }
+        }
+        if !run.saturated_joints.is_empty() {
+            notes.push(format!(
+                "at the torque limit: {}",
+                run.saturated_joints.join(", ")
+            ));
+        }
+        // The standard's figures beside a free contact (never the verdict), with the arm's
+        // own mass along the normal (Khatib 1995 on the model's `M`, actuators included).
+        let m_arm = arm
+            .mass_matrix_kg_m2
+            .clone()
+            .cholesky()
+            .map(|f| 1.0 / arm.normal_jacobian_m.dot(&f.solve(&arm.normal_jacobian_m)));
+        if let Some(m_u) = &m_arm {
+            let mu = hpea_iso15066::annex_a::reduced_mass_kg(data.effective_mass_kg, *m_u);
+            if let (false, Ok(mu)) = (region.constrained, mu) {
+                let f2 = v0 * (mu * contact.series_stiffness_n_per_m).sqrt();
+                row.two_body_force_n = Some(f2);
+                row.annex_a_max_speed_m_per_s = row.limit_n.and_then(|l| {
+                    hpea_iso15066::annex_a::max_permissible_speed_from_force_m_per_s(
+                        l,
+                        mu,
+                        data.spring_constant_n_per_m,
+                    )
+                    .ok()
+                });
+            }
+        }
+        // The speed scale: the same model's search over the approach speed.
+        let search = SpeedSearch {
+            scan_points: self.whole_arm.scan_points,
+            ..self.search
+        };
+        match hpea_sweep::largest_passing_speed(|v| judge(v).0, &search) {
+            Ok(res) => {
+                row.max_speed_m_per_s = res.largest_passing;
+                row.speed_scale = res.largest_passing.map(|m| m / v0);
+                if !res.converged && !res.note.is_empty() {
+                    notes.push(format!("speed scale: {}", res.note));
+                }
+                let checked = every_lower_speed_passes(row.verdict, row.speed_scale);
+                if checked != row.verdict {
+                    row.verdict = checked;
+                    notes.push(format!(
+                        "passes at its approach speed of {} m/s, but a slower approach does not{}",
+                        hpea_fmt::short(v0),
+                        res.lowest_non_pass
+                            .as_ref()
+                            .map(|s| format!(
+                                " ({} at {} m/s)",
+                                s.evaluation.verdict,
+                                hpea_fmt::short(s.speed)
+                            ))
+                            .unwrap_or_default()
+                    ));
+                }
+            }
+            Err(e) => {
+                if row.verdict == Outcome::Pass {
+                    row.verdict = Outcome::Inconclusive;
+                }
+                notes.push(format!("no speed scale: {e}"));
+            }
+        }
+        row.note = notes.join("; ");
+        Ok(())
     }
 
     fn summarise(

@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod check;
 mod error;
 pub mod geometry;

@@ -475,6 +475,14 @@ pub struct CheckOptions {
     /// Relative bracket at which the bisection stops (default 0.001).
     #[serde(default = "default_rel_tol")]
     pub search_rel_tol: f64,
+    /// Scan speeds of the whole-arm model's search (default
+    /// [`crate::arm::DEFAULT_WHOLE_ARM_SCAN_POINTS`]), geometric over the same range.
+    #[serde(default = "default_whole_arm_scan_points")]
+    pub whole_arm_scan_points: usize,
+}
+
+fn default_whole_arm_scan_points() -> usize {
+    crate::arm::DEFAULT_WHOLE_ARM_SCAN_POINTS
 }
 
 fn default_search_start() -> f64 {
@@ -497,6 +505,7 @@ impl Default for CheckOptions {
             search_stop_m_per_s: default_search_stop(),
             search_scan_points: default_scan_points(),
             search_rel_tol: default_rel_tol(),
+            whole_arm_scan_points: default_whole_arm_scan_points(),
         }
     }
 }

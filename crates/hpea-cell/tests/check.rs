@@ -57,6 +57,11 @@ fn head_ahead(constrained: bool) -> RegionParams {
 /// The one-link arm, its 10 mm cover (25 kN/m) and the head ahead, with a category 1 stop
 /// (0.1 s reaction, 3 s stopping time).
 fn one_link_cell(constrained: bool) -> (Robot, Cell, StopParams) {
+    one_link_cell_stopping(constrained, 3.0)
+}
+
+/// [`one_link_cell`] with another stopping time, s.
+fn one_link_cell_stopping(constrained: bool, stopping_time_s: f64) -> (Robot, Cell, StopParams) {
     let robot = Robot::from_urdf_str(ARM, &[]).unwrap();
     let covers = [CoverParams {
         link: "*".into(),
@@ -70,7 +75,7 @@ fn one_link_cell(constrained: bool) -> (Robot, Cell, StopParams) {
         reaction_time_s: 0.1,
         braking: BrakingParams {
             deceleration_rad_per_s2: None,
-            stopping_time_s: Some(3.0),
+            stopping_time_s: Some(stopping_time_s),
             table: None,
         },
     };
@@ -82,7 +87,16 @@ fn run(constrained: bool, omega: f64) -> (hpea_cell::CheckResult, f64) {
 }
 
 fn run_from(constrained: bool, omega: f64, start: f64) -> (hpea_cell::CheckResult, f64) {
-    let (robot, cell, stop) = one_link_cell(constrained);
+    run_stopping(constrained, omega, start, 3.0)
+}
+
+fn run_stopping(
+    constrained: bool,
+    omega: f64,
+    start: f64,
+    stopping_time_s: f64,
+) -> (hpea_cell::CheckResult, f64) {
+    let (robot, cell, stop) = one_link_cell_stopping(constrained, stopping_time_s);
     // Rotating at omega towards +y, from `start` (1.2 rad before the head in `run`).
     let traj = Trajectory {
         time_s: vec![0.0, 0.01],
@@ -100,20 +114,27 @@ fn run_from(constrained: bool, omega: f64, start: f64) -> (hpea_cell::CheckResul
         limits: LimitSet::default_shared(),
         search: search(),
         actuator_inertia: ActuatorInertia::Added,
+        // A frictionless contact, as the lumped model these motions are compared with.
+        whole_arm: hpea_cell::arm::WholeArm {
+            tangential_friction_coefficient: 0.0,
+            ..Default::default()
+        },
     };
     (check.run(&traj, &Lumped::default(), &|| {}).unwrap(), start)
 }
 
 /// The trivial motion (one joint, a region straight ahead) gives the contact that geometry
-/// gives and `hpea max-speed`'s answer for that point (issue 10's validation case): the
-/// reflected mass is eq. 30's `I / d^2` and the largest permissible speed is the sweep
-/// engine's at that lever arm with `I = 0.068 kg m^2`, computed without the URDF.
+/// gives, and its whole-arm row is the lumped impact at that point (the `n = 1` case of
+/// issue 23): the reflected mass is eq. 30's `I / d^2`, and the row's peak is
+/// `hpea_impact::simulate`'s at that lever arm with `I = 0.068 kg m^2`, the URDF's torque
+/// limit and the joint's zero-velocity band at the contact point, computed without the URDF.
 #[test]
-fn a_trivial_motion_equals_max_speed_at_the_point() {
+fn a_trivial_motion_is_the_lumped_impact_at_the_point() {
     let (r, _) = run(true, 0.5);
     // One contact per sample: both samples of the motion reach the head.
     assert_eq!(r.rows.len(), 2, "{:?}", r.rows);
     let row = &r.rows[0];
+    assert_eq!(row.model, "whole-arm");
     let d = row.contact.lever_arm_m;
     // The link (radius 0.02 + 0.01 cover) meets the sphere 0.05 m in radius centred 0.6 m
     // out: the touch is about sqrt(0.6^2 - 0.08^2)... within a few mm of 0.6 m.
@@ -121,53 +142,42 @@ fn a_trivial_motion_equals_max_speed_at_the_point() {
     let m_u = *row.contact.reflected_mass_kg.as_ref().unwrap();
     assert!((m_u - 0.068 / (d * d)).abs() < 1e-9 * m_u, "{m_u} vs I/d^2");
     assert!((row.contact.approach_speed_m_per_s - 0.5 * d).abs() < 1e-6 * d);
-    let mut base = ImpactParams::paper();
-    base.link.inertia_kg_m2 = 0.068;
-    let spec = SweepSpec {
-        base,
-        actuators: vec![Actuator::Electric],
-        contact_points: vec![ContactPoint {
-            label: "head".into(),
-            contact_distance_m: d,
-            body_region: BodyRegion::HandAndFingers,
-            constrained: true,
-            surface: ContactSurface::NotGiven,
-            cover_stiffness_n_per_m: Some(25_000.0),
-        }],
-        payloads_kg: vec![0.0],
-        speeds_m_per_s: vec![0.5 * d],
-        pressure_measure: PressureMeasure::default(),
-        limits: LimitSet::default_shared(),
-    };
-    let ms = hpea_sweep::max_speed(
-        &spec,
-        Actuator::Electric,
-        0,
-        0.0,
-        &Lumped::default(),
-        &search(),
-    )
-    .unwrap();
-    let (a, b) = (
-        row.max_speed_m_per_s.unwrap(),
-        ms.max_speed_m_per_s.unwrap(),
+    let mut p = ImpactParams::paper();
+    p.link.inertia_kg_m2 = 0.068;
+    p.electric.max_torque_nm = 40.0;
+    p.simulation.contact_distance_m = d;
+    p.simulation.speed_m_per_s = row.contact.approach_speed_m_per_s;
+    p.simulation.zero_velocity_band_m_per_s = hpea_cell::arm::DEFAULT_JOINT_BAND_RAD_PER_S * d;
+    p.simulation.observation = hpea_impact::Observation::Window;
+    p.simulation.window_s = 0.5;
+    // The row's stop: the momentum observer of category 1, 0.1 s reaction, the joint's
+    // braking (3 s from its speed); the holding brake only acts once power is off, long after.
+    let mut stop = hpea_impact::ProtectiveStopParams::with_category(hpea_impact::StopCategory::One);
+    stop.reaction_time_s = 0.1;
+    stop.deceleration_rad_per_s2 = row.stop_deceleration_rad_per_s2.unwrap();
+    p.stop = Some(stop);
+    p.contact.body_stiffness_n_per_m = 75_000.0;
+    let lumped = hpea_impact::simulate(&p, Actuator::Electric, Default::default()).unwrap();
+    let peak = row.peak_force_n.unwrap();
+    assert!(
+        (peak - lumped.peak_force_n).abs() <= 1e-9 * peak,
+        "whole arm {peak} vs lumped {}",
+        lumped.peak_force_n
     );
-    assert!((a - b).abs() <= 1e-9 * b, "check {a} vs max-speed {b}");
-    let e = hpea_sweep::evaluate(&spec, &spec.point(0), &Lumped::default());
-    assert_eq!(
-        row.peak_force_n.map(|f| (f * 1e6).round()),
-        e.peak_force_n.map(|f| (f * 1e6).round())
-    );
-    assert!((row.speed_scale.unwrap() - a / (0.5 * d)).abs() < 1e-12);
+    assert!(row.speed_scale.is_some(), "{}", row.note);
+    assert!((row.speed_scale.unwrap() - row.max_speed_m_per_s.unwrap() / (0.5 * d)).abs() < 1e-12);
 }
 
-/// A free region: the two-body model with the cover, `F = v sqrt(mu k)`, against the closed
-/// form computed here from Table A.3 (chest: k = 25 N/mm, m_H = 40 kg).
+/// A free region: the verdict is the simulated impact with the drive on; the Annex A
+/// two-body figure with the cover, `F = v sqrt(mu k)`, is beside it (the closed form computed
+/// here from Table A.3: chest k = 25 N/mm, m_H = 40 kg), and the drive that keeps pushing
+/// can only add to it.
 #[test]
-fn a_free_region_is_the_two_body_model_with_the_cover() {
+fn a_free_region_is_simulated_with_the_drive_on() {
     let (r, _) = run(false, 0.5);
     assert_eq!(r.rows.len(), 2);
     let row = &r.rows[0];
+    assert_eq!(row.model, "whole-arm");
     let d = row.contact.lever_arm_m;
     let v = row.contact.approach_speed_m_per_s;
     // eq. 30 with the paper's electric actuator inertia on the joint.
@@ -176,22 +186,15 @@ fn a_free_region_is_the_two_body_model_with_the_cover() {
     let mu = 40.0 * m_r / (40.0 + m_r);
     let k = 25_000.0 * 25_000.0 / (25_000.0 + 25_000.0);
     let f = v * (mu * k).sqrt();
+    let two_body = row.two_body_force_n.unwrap();
+    assert!((two_body - f).abs() < 1e-9 * f, "{two_body} vs {f}");
+    let peak = row.peak_force_n.unwrap();
     assert!(
-        (row.peak_force_n.unwrap() - f).abs() < 1e-9 * f,
-        "{:?} vs {f}",
-        row.peak_force_n
+        peak >= f * (1.0 - 1e-6),
+        "drive on {peak} below the two-body {f}"
     );
-    // Chest: 140 N quasi-static, twice that transient (Table A.2).
-    let v_max = 280.0 / (mu * k).sqrt();
-    assert!((row.max_speed_m_per_s.unwrap() - v_max).abs() < 1e-6 * v_max);
-    assert_eq!(
-        row.verdict,
-        if f <= 280.0 {
-            Outcome::Pass
-        } else {
-            Outcome::Fail
-        }
-    );
+    let v_max = 280.0 / (mu * 25_000.0_f64).sqrt();
+    assert!((row.annex_a_max_speed_m_per_s.unwrap() - v_max).abs() < 1e-6 * v_max);
 }
 
 /// Too fast for the free region: FAIL, and a speed scale below 1 that makes it pass.
@@ -231,7 +234,8 @@ fn moving_away_reaches_nothing() {
 /// A PASS without a contact surface says it is by force only.
 #[test]
 fn a_pass_without_pressure_says_force_only() {
-    let (r, _) = run(false, 0.5);
+    // 0.1 rad before the chest, a 0.3 s stop: the arm is at rest soon after the push.
+    let (r, _) = run_stopping(false, 0.5, std::f64::consts::FRAC_PI_2 - 0.2, 0.3);
     assert_eq!(r.summary.verdict, Outcome::Pass, "{}", r.summary.note);
     assert!(r.summary.note.contains("force only"), "{}", r.summary.note);
 }
@@ -314,6 +318,7 @@ fn actuator_inertia_in_the_urdf_is_not_counted_twice() {
             limits: LimitSet::default_shared(),
             search: search(),
             actuator_inertia: mode,
+            whole_arm: Default::default(),
         };
         let r = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
         let row = r
@@ -356,6 +361,7 @@ fn a_cancelled_run_has_no_result() {
         limits: LimitSet::default_shared(),
         search: search(),
         actuator_inertia: ActuatorInertia::Added,
+        whole_arm: Default::default(),
     };
     let e = check
         .run_cancellable(&traj, &Lumped::default(), &|| {}, &|| true)
@@ -401,6 +407,7 @@ fn three_actuator_check<'a>(robot: &'a Robot, cell: &'a Cell, stop: &'a StopPara
             ..search()
         },
         actuator_inertia: ActuatorInertia::Added,
+        whole_arm: Default::default(),
     }
 }
 
@@ -450,7 +457,9 @@ fn grouped_impacts_equal_impacts_run_alone() {
         Ok(r)
     };
     let tagged = check.run(&traj, &tagging, &|| {}).unwrap();
-    for r in &tagged.rows {
+    let lumped_rows = tagged.rows.iter().filter(|r| r.model == "driving-joint");
+    assert!(lumped_rows.clone().count() > hpea_impact::batch::LANES);
+    for r in lumped_rows {
         let speed = r.contact.approach_speed_m_per_s.min(10.0);
         assert_eq!(r.peak_force_n, Some(tag(speed, r.actuator)), "{r:?}");
     }
@@ -487,16 +496,18 @@ fn rows_of_a_group_the_simulator_miscounted_are_errors_not_passes() {
     let whole = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
     let short = check.run(&traj, &DropsTheLast, &|| {}).unwrap();
     assert_eq!(whole.rows.len(), short.rows.len());
-    let passes_with_their_impact = whole
+    // The lumped rows (pneumatic and hybrid; electric rows are the whole-arm model's) are
+    // at best INCONCLUSIVE: the ones judged with their own impact must become ERRORs.
+    let judged_with_their_impact = whole
         .rows
         .iter()
-        .filter(|r| r.verdict == Outcome::Pass)
+        .filter(|r| r.model == "driving-joint" && r.verdict != Outcome::Error)
         .count();
     assert!(
-        passes_with_their_impact >= 1,
-        "no row passes with its own impact: the test would not see a PASS kept without one"
+        judged_with_their_impact >= 1,
+        "no lumped row has a verdict of its own: the test would not see one kept without it"
     );
-    for s in &short.rows {
+    for s in short.rows.iter().filter(|r| r.model == "driving-joint") {
         assert_eq!(s.verdict, Outcome::Error, "{s:?}");
         assert_eq!(s.peak_force_n, None, "{s:?}");
         assert!(

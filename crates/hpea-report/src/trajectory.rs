@@ -278,6 +278,10 @@ pub fn results_columns(setup: &CellSetup, result: &CheckResult) -> Vec<Column> {
         num("stop_deceleration_rad_per_s2", &|r| {
             r.stop_deceleration_rad_per_s2
         }),
+        text("model", &|r| r.model.to_string()),
+        num("static_clamp_force_n", &|r| r.static_clamp_force_n),
+        num("force_left_n", &|r| r.force_left_n),
+        num("two_body_force_n", &|r| r.two_body_force_n),
         text("note", &|r| r.note.clone()),
     ];
     for j in 0..setup.robot.dof() {

@@ -135,6 +135,24 @@ impl Configuration<'_> {
         })
     }
 
+    /// The gravity torques `g(q)` over the free joints, N m: the torques that hold the arm
+    /// still, `g = dV/dq = -sum_l m_l J_l^T g_0` (`J_l` the linear Jacobian of link `l`'s
+    /// centre of mass, `g_0` the gravitational acceleration in the base frame, e.g.
+    /// `(0, 0, -9.80665)` m/s^2 with the base's z axis up, as REP 103 puts it), so that
+    /// `M(q) q'' + g(q) = tau` at rest (Featherstone 2008, section 5.3). The payload counts
+    /// when it is attached ([`Robot::with_payload`]).
+    pub fn gravity_torque_nm(&self, g0_m_per_s2: &Vector3<f64>) -> DVector<f64> {
+        let mut g = DVector::zeros(self.robot.dof());
+        for (l, link) in self.robot.links.iter().enumerate() {
+            if link.mass.mass_kg == 0.0 {
+                continue;
+            }
+            let (_, jac) = self.point_jacobian(l, &link.mass.com_m);
+            g -= link.mass.mass_kg * (jac.transpose() * g0_m_per_s2);
+        }
+        g
+    }
+
     /// The joint frame of joint `j` (its origin and axis before its own motion), base frame:
     /// the axis `a_j` and a point `p_j` on it.
     pub fn joint_axis(&self, j: usize) -> (Vector3<f64>, Vector3<f64>) {
@@ -179,6 +197,45 @@ mod tests {
                 (a, b) => panic!("{}: {a:?} vs {b:?}", link.name),
             }
         }
+    }
+
+    /// `g(q)` is the gradient of the potential energy `sum_l m_l g0 z_l`, computed here by
+    /// central differences from the link poses alone (no Jacobian).
+    #[test]
+    fn gravity_torque_is_the_gradient_of_the_potential() {
+        let robot = Robot::from_urdf_str(ARM, &[]).unwrap();
+        let q = [0.3, -1.2, 1.1, -0.4, 0.9, 0.2];
+        let g0 = Vector3::new(0.0, 0.0, -9.80665);
+        let c = robot.configuration(&q, &[0.0; 6]).unwrap();
+        let g = c.gravity_torque_nm(&g0);
+        let potential = |q: &[f64]| -> f64 {
+            let poses = robot.link_poses(q).unwrap();
+            robot
+                .links
+                .iter()
+                .zip(&poses)
+                .map(|(l, p)| {
+                    let x = p * nalgebra::Point3::from(l.mass.com_m);
+                    -l.mass.mass_kg * g0.dot(&x.coords)
+                })
+                .sum()
+        };
+        let h = 1e-6;
+        for i in 0..6 {
+            let (mut a, mut b) = (q, q);
+            a[i] += h;
+            b[i] -= h;
+            let fd = (potential(&a) - potential(&b)) / (2.0 * h);
+            assert!(
+                (fd - g[i]).abs() <= 1e-6 * (1.0 + fd.abs()),
+                "joint {i}: {fd} vs {}",
+                g[i]
+            );
+        }
+        assert!(
+            g.norm() > 1.0,
+            "the UR5e at this pose is loaded by gravity: {g}"
+        );
     }
 
     #[test]

@@ -62,6 +62,15 @@ pub struct RobotSection {
     pub actuator_inertia: ActuatorInertia,
     /// The covers of the links.
     pub covers: Vec<CoverParams>,
+    /// Each free joint's drive for the whole-arm model (`[robot.drives.<joint>]`: torque
+    /// limit, bandwidth, damping ratio, friction); unstated values come from the URDF
+    /// `effort` and the scenario's `[electric]` (`hpea_cell::arm`).
+    #[serde(default)]
+    pub drives: BTreeMap<String, hpea_cell::arm::DriveParams>,
+    /// Coulomb friction coefficient between the cover and the person, across the contact
+    /// normal (default [`hpea_cell::arm::DEFAULT_TANGENTIAL_FRICTION_COEFFICIENT`]).
+    #[serde(default)]
+    pub tangential_friction_coefficient: Option<f64>,
     /// The stop behaviour.
     pub stop: StopParams,
     /// The motion as a CSV trajectory (`time_s`, the free joints, optional `segment`),
@@ -79,6 +88,73 @@ pub struct RobotSection {
     /// beside `robot.stop.braking`, refused by `StopParams::agrees_with`).
     #[serde(skip)]
     pub(crate) stop_deceleration_stated: bool,
+}
+
+impl RobotSection {
+    /// The whole-arm model's options, every value checked: `[robot.drives]` names free
+    /// joints only, each value finite and in range, static friction at least the kinetic.
+    pub fn whole_arm(&self, robot: &Robot) -> Result<hpea_cell::arm::WholeArm, String> {
+        let free: Vec<String> = robot.free_joints().map(|j| j.name.clone()).collect();
+        for (joint, d) in &self.drives {
+            if !free.contains(joint) {
+                return Err(hpea_fmt::InvalidParameter::new(
+                    format!("robot.drives.{joint}"),
+                    joint.as_str(),
+                    format!("a free joint of the URDF ({})", free.join(", ")),
+                )
+                .to_string());
+            }
+            let f = |name: &str| format!("robot.drives.{joint}.{name}");
+            let check = |name: &str, v: Option<f64>, positive: bool| -> Result<(), String> {
+                match v {
+                    Some(x) if positive => hpea_fmt::positive(f(name), x).map(|_| ()),
+                    Some(x) => hpea_fmt::non_negative(f(name), x).map(|_| ()),
+                    None => Ok(()),
+                }
+                .map_err(|e| e.to_string())
+            };
+            check("torque_limit_nm", d.torque_limit_nm, true)?;
+            check("bandwidth_hz", d.bandwidth_hz, true)?;
+            check("damping_ratio", d.damping_ratio, true)?;
+            check("kinetic_friction_nm", d.kinetic_friction_nm, false)?;
+            check("static_friction_nm", d.static_friction_nm, false)?;
+            check(
+                "viscous_friction_nm_s_per_rad",
+                d.viscous_friction_nm_s_per_rad,
+                false,
+            )?;
+            check("brake_torque_nm", d.brake_torque_nm, false)?;
+            if let (Some(k), Some(st)) = (d.kinetic_friction_nm, d.static_friction_nm) {
+                if st < k {
+                    return Err(hpea_fmt::InvalidParameter::new(
+                        f("kinetic_friction_nm"),
+                        k,
+                        format!("<= static_friction_nm = {st} (Karnopp's model needs f_s >= f_k)"),
+                    )
+                    .to_string());
+                }
+            }
+        }
+        let mu = self
+            .tangential_friction_coefficient
+            .unwrap_or(hpea_cell::arm::DEFAULT_TANGENTIAL_FRICTION_COEFFICIENT);
+        hpea_fmt::within("robot.tangential_friction_coefficient", mu, 0.0, 2.0)
+            .map_err(|e| e.to_string())?;
+        let scan = self.check.whole_arm_scan_points;
+        if !(2..=10_000).contains(&scan) {
+            return Err(hpea_fmt::InvalidParameter::new(
+                "robot.check.whole_arm_scan_points",
+                scan as f64,
+                "2 to 10000",
+            )
+            .to_string());
+        }
+        Ok(hpea_cell::arm::WholeArm {
+            drives: self.drives.clone(),
+            tangential_friction_coefficient: mu,
+            scan_points: scan,
+        })
+    }
 }
 
 /// The robot, the cell and the motion of a scenario, loaded.
@@ -246,6 +322,7 @@ impl CellSetup {
             }
         };
         section.check.search().map_err(|e| err(scenario, e))?;
+        section.whole_arm(&robot).map_err(|e| err(scenario, e))?;
         Ok(CellSetup {
             robot,
             urdf_path,
@@ -286,6 +363,10 @@ impl CellSetup {
             limits: Arc::clone(&scenario.check.limits),
             search: self.section.check.search().map_err(|e| err(scenario, e))?,
             actuator_inertia: self.section.actuator_inertia,
+            whole_arm: self
+                .section
+                .whole_arm(&self.robot)
+                .map_err(|e| err(scenario, e))?,
         })
     }
 }

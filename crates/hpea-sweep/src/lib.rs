@@ -524,39 +524,59 @@ pub fn assess_point(
             return row;
         }
     };
-    row.settled = r.settled;
     row.observed_s = Some(r.observed_s);
-    row.force_bound_n = r.settling.force_bound_n;
-    // The one assessment policy (hpea_iso15066::assess_force): unsettled is never a PASS.
-    let assessed = match assess_force(
+    assess_observed(
         &spec.limits,
-        c.body_region,
-        contact_type,
+        c,
+        spec.pressure_measure,
         &r.observed_contact(),
-    ) {
+        r.assessed_force_n(),
+        &mut row,
+    );
+    row
+}
+
+/// The verdict of one observed contact, into `row` (its verdict, force, margin, pressure
+/// and notes): the one composition of a contact's verdict, used by every simulated
+/// contact (a sweep's points through [`assess_point`], the whole-arm contacts of the
+/// trajectory check). `assessed_force_n` is the force the verdict is taken on (the peak,
+/// or the energy bound when that is larger); the pressure is that of the same force.
+pub fn assess_observed(
+    limits: &LimitSet,
+    c: &ContactPoint,
+    pressure_measure: PressureMeasure,
+    observed: &hpea_iso15066::ObservedContact,
+    assessed_force_n: f64,
+    row: &mut PointResult,
+) {
+    let contact_type = c.contact_type();
+    row.settled = observed.settled;
+    row.force_bound_n = observed.force_bound_n;
+    // The one assessment policy (hpea_iso15066::assess_force): unsettled is never a PASS.
+    let assessed = match assess_force(limits, c.body_region, contact_type, observed) {
         Ok(f) => f,
         Err(e) => {
             row.note = e.to_string();
-            return row;
+            return;
         }
     };
     // The pressure of the same peak force the force verdict uses.
     let pressure = match assess_pressure(
-        &spec.limits,
+        limits,
         &c.surface,
-        spec.pressure_measure,
+        pressure_measure,
         c.body_region,
         contact_type,
-        r.assessed_force_n(),
+        assessed_force_n,
     ) {
         Ok(p) => p,
         Err(e) => {
             row.note = e.to_string();
-            return row;
+            return;
         }
     };
     let force = &assessed.force;
-    row.peak_force_n = Some(r.peak_force_n);
+    row.peak_force_n = Some(observed.peak_force_n);
     row.margin_n = force.margin_n();
     row.peak_pressure_pa = pressure.checked_pa();
     row.pressure_limit_pa = pressure.limit_pa;
@@ -573,7 +593,11 @@ pub fn assess_point(
     }
     if let Some(n) = force.note() {
         notes.push(n.to_string());
-    } else if let Some(reason) = r.settling.reason.as_ref().filter(|_| !r.settled) {
+    } else if let Some(reason) = observed
+        .unsettled_reason
+        .as_ref()
+        .filter(|_| !observed.settled)
+    {
         notes.push(format!("not settled: {reason}"));
     }
     if let Some(c) = assessed
@@ -589,7 +613,6 @@ pub fn assess_point(
     notes.extend(pressure.note);
     row.verdict = verdict;
     row.note = notes.join("; ");
-    row
 }
 
 /// Which slice of the sweep this run evaluates.

@@ -67,6 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         limits: LimitSet::default_shared(),
         search: hpea::sweep::SpeedSearch::MAX_SPEED,
         actuator_inertia: ActuatorInertia::Added,
+        whole_arm: Default::default(),
     };
     let result = check.run(&trajectory, &Lumped::default(), &|| {})?;
     let s = &result.summary;

@@ -83,6 +83,7 @@ fn check(
         limits: LimitSet::default_shared(),
         search: SEARCH,
         actuator_inertia: ActuatorInertia::Added,
+        whole_arm: Default::default(),
     };
     c.run(&traj, &Lumped::default(), &|| {})
         .map_err(|e| err(&e))
