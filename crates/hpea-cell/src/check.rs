@@ -455,6 +455,12 @@ impl Check<'_> {
                 constrained: region.constrained,
                 surface: self.link_surfaces[c.link],
                 cover_stiffness_n_per_m: part_cover,
+                cover_thickness_m: self
+                    .cell
+                    .parts
+                    .iter()
+                    .find(|p| p.link == c.link)
+                    .map(|p| p.cover.thickness_m),
             }],
             payloads_kg: vec![0.0],
             speeds_m_per_s: vec![c.approach_speed_m_per_s.min(10.0)],
@@ -689,7 +695,7 @@ impl Check<'_> {
                 (Outcome, f64, hpea_iso15066::PressureAssessment, String),
                 String,
             > {
-                let f = v * (mu * k).sqrt();
+                let f = params.contact.model().two_body_peak_force_n(mu, v);
                 let fc = self
                     .limits
                     .check_peak_force(region.region, ct, f)

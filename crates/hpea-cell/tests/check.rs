@@ -133,6 +133,7 @@ fn a_trivial_motion_equals_max_speed_at_the_point() {
             constrained: true,
             surface: ContactSurface::NotGiven,
             cover_stiffness_n_per_m: Some(25_000.0),
+            cover_thickness_m: None,
         }],
         payloads_kg: vec![0.0],
         speeds_m_per_s: vec![0.5 * d],
@@ -162,7 +163,8 @@ fn a_trivial_motion_equals_max_speed_at_the_point() {
 }
 
 /// A free region: the two-body model with the cover, `F = v sqrt(mu k)`, against the closed
-/// form computed here from Table A.3 (chest: k = 25 N/mm, m_H = 40 kg).
+/// form computed here from Table A.3 (chest: k = 25 N/mm, m_H = 40 kg); its largest speed
+/// with the cover bottomed out.
 #[test]
 fn a_free_region_is_the_two_body_model_with_the_cover() {
     let (r, _) = run(false, 0.5);
@@ -181,8 +183,15 @@ fn a_free_region_is_the_two_body_model_with_the_cover() {
         "{:?} vs {f}",
         row.peak_force_n
     );
-    // Chest: 140 N quasi-static, twice that transient (Table A.2).
-    let v_max = 280.0 / (mu * k).sqrt();
+    // Chest: 140 N quasi-static, twice that transient (Table A.2). 280 N is past the 10 mm
+    // cover's bottoming, F_b = 25 kN/m x 10 mm = 250 N: from there the link (rigid, the
+    // default) carries the load, on the chest's own 25 kN/m. The speed that stores the
+    // energy of that spring at 280 N: the soft cover's F / sqrt(mu k) would be too high.
+    let f_b = 25_000.0 * 0.01;
+    let (x_b, y) = (f_b / k, (280.0 - f_b) / 25_000.0);
+    let u = 0.5 * f_b * x_b + f_b * y + 0.5 * 25_000.0 * y * y;
+    let v_max = (2.0 * u / mu).sqrt();
+    assert!(v_max < 280.0 / (mu * k).sqrt());
     assert!((row.max_speed_m_per_s.unwrap() - v_max).abs() < 1e-6 * v_max);
     assert_eq!(
         row.verdict,

@@ -129,12 +129,18 @@ impl Real for f64 {
     }
 }
 
-/// The contact law of [`crate::ContactModel::force_n`] over any [`Real`]: `k = K_hc` and the
+/// The contact law of [`crate::ContactModel::force_n`] over any [`Real`]: `k = K_hc`, the
+/// cover's bottoming (the knee and the stiffness past it, [`crate::ContactModel`]) and the
 /// damping's coefficient per lane, one damping kind for all lanes.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactLaw<T> {
     /// `K_hc`, eq. 41, N/m.
     pub series_stiffness_n_per_m: T,
+    /// `x_b = F_b / K_hc`: the penetration at which the cover bottoms out, m (infinite: a
+    /// cover that never does, the paper's law).
+    pub bottoming_penetration_m: T,
+    /// `K_hl - K_hc >= 0`: the stiffness the link adds past `x_b`, N/m.
+    pub hardening_stiffness_n_per_m: T,
     /// The damping kind and its coefficient.
     pub damping: DampingLaw<T>,
 }
@@ -144,18 +150,100 @@ pub struct ContactLaw<T> {
 pub enum DampingLaw<T> {
     /// No damping.
     None,
-    /// `F = K_hc x + c x'` with `c` in N s/m.
+    /// `F = F_s(x) + c x'` with `c` in N s/m.
     Linear(T),
-    /// `F = K_hc x (1 + alpha x')` with `alpha` in s/m.
+    /// `F = F_s(x) (1 + alpha x')` with `alpha` in s/m.
     HuntCrossley(T),
 }
 
+impl ContactLaw<f64> {
+    /// The law of an empty lane: every number zero, no damping (no force).
+    pub const ZERO: ContactLaw<f64> = ContactLaw {
+        series_stiffness_n_per_m: 0.0,
+        bottoming_penetration_m: 0.0,
+        hardening_stiffness_n_per_m: 0.0,
+        damping: DampingLaw::None,
+    };
+}
+
+impl<T: Copy> ContactLaw<T> {
+    /// Every number of the law through `f` (lanes from scalars and back), the damping kind
+    /// kept.
+    #[inline(always)]
+    pub fn map<B>(&self, f: impl Fn(T) -> B) -> ContactLaw<B> {
+        ContactLaw {
+            series_stiffness_n_per_m: f(self.series_stiffness_n_per_m),
+            bottoming_penetration_m: f(self.bottoming_penetration_m),
+            hardening_stiffness_n_per_m: f(self.hardening_stiffness_n_per_m),
+            damping: match self.damping {
+                DampingLaw::None => DampingLaw::None,
+                DampingLaw::Linear(c) => DampingLaw::Linear(f(c)),
+                DampingLaw::HuntCrossley(a) => DampingLaw::HuntCrossley(f(a)),
+            },
+        }
+    }
+
+    /// The same number `z` everywhere, with the damping kind `damping` (the lanes of a
+    /// group before its runs are loaded).
+    #[inline(always)]
+    pub fn uniform(z: T, damping: DampingLaw<T>) -> ContactLaw<T> {
+        ContactLaw {
+            series_stiffness_n_per_m: z,
+            bottoming_penetration_m: z,
+            hardening_stiffness_n_per_m: z,
+            damping,
+        }
+    }
+
+    /// The spring's numbers, in a fixed order (the damping coefficient apart): to load
+    /// one lane of a lane law from a scalar one, zipped with [`ContactLaw::springs_mut`].
+    #[inline(always)]
+    pub fn springs(&self) -> [T; 3] {
+        [
+            self.series_stiffness_n_per_m,
+            self.bottoming_penetration_m,
+            self.hardening_stiffness_n_per_m,
+        ]
+    }
+
+    /// [`ContactLaw::springs`], to be written.
+    #[inline(always)]
+    pub fn springs_mut(&mut self) -> [&mut T; 3] {
+        [
+            &mut self.series_stiffness_n_per_m,
+            &mut self.bottoming_penetration_m,
+            &mut self.hardening_stiffness_n_per_m,
+        ]
+    }
+}
+
 impl<T: Real> ContactLaw<T> {
-    /// Eqs. 40-41 with the optional damping: the force for penetration `x_m` (positive into
-    /// the body) and its rate; zero out of contact (`x_m <= 0`), never negative.
+    /// The spring force `F_s(x)` of the cover bottoming out (crate docs): `K_hc x` up to the
+    /// knee `x_b`, past it `K_hc x + (K_hl - K_hc)(x - x_b)`, which is `F_b + K_hl (x - x_b)`
+    /// written so that the rounding keeps it monotone: the added term is `>= 0` and grows
+    /// as `x_b` shrinks, so past the knee the force is never below `K_hc x`, and a thinner
+    /// cover never gives a smaller force, in floating point too.
+    ///
+    /// With an infinite thickness (`x_b = inf`) `x > x_b` never holds and the force is
+    /// `K_hc x`, the bits of the paper's law (the lanes' unused arm is `-inf` or NaN and is
+    /// not selected).
+    #[inline(always)]
+    pub fn spring_force_n(&self, x_m: T) -> T {
+        let k = self.series_stiffness_n_per_m;
+        let x_b = self.bottoming_penetration_m;
+        T::pick(
+            x_m.gt(x_b),
+            || k * x_m + self.hardening_stiffness_n_per_m * (x_m - x_b),
+            || k * x_m,
+        )
+    }
+
+    /// Eqs. 40-41 with the cover's bottoming and the optional damping: the force for
+    /// penetration `x_m` (positive into the body) and its rate; zero out of contact
+    /// (`x_m <= 0`), never negative. The damping acts on the spring force as it did on
+    /// `K_hc x`: `F_s(x) + c x'` or `F_s(x) (1 + alpha x')`.
     #[inline(always)]
     pub fn force_n(&self, x_m: T, v_m_per_s: T) -> T {
-        let k = self.series_stiffness_n_per_m;
         let zero = T::splat(0.0);
         // In contact where not `x_m <= 0` (a NaN penetration too, whose force is then zero).
         // The force is computed only when some lane is in contact: for `f64` a branch, for
@@ -163,10 +251,11 @@ impl<T: Real> ContactLaw<T> {
         let touching = !x_m.le(zero);
         let mut force = zero;
         if T::any(touching) {
+            let s = self.spring_force_n(x_m);
             let f = match self.damping {
-                DampingLaw::None => k * x_m,
-                DampingLaw::Linear(c) => k * x_m + c * v_m_per_s,
-                DampingLaw::HuntCrossley(alpha) => k * x_m * (T::splat(1.0) + alpha * v_m_per_s),
+                DampingLaw::None => s,
+                DampingLaw::Linear(c) => s + c * v_m_per_s,
+                DampingLaw::HuntCrossley(alpha) => s * (T::splat(1.0) + alpha * v_m_per_s),
             };
             // Never NaN: a NaN force (a NaN or infinite penetration) gives zero, as
             // `f64::max` would; so the contact force is a number, >= 0, in every lane.

@@ -932,6 +932,7 @@ impl PreparedImpact {
             time_of_first_contact_peak_s: t_first_peak,
             max_body_deflection_m: contact.body_deflection_m(peak),
             max_cover_deflection_m: contact.cover_deflection_m(peak),
+            cover_bottomed_out: contact.bottomed_out(peak),
             contact_made,
             contact_lost: lost.is_some(),
             contact_lost_time_s: lost,

@@ -20,7 +20,7 @@
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
-use hpea_contact::real::{ContactLaw, DampingLaw, Real};
+use hpea_contact::real::Real;
 
 use crate::batch::{Chunk, LaneMask, Lanes};
 use crate::sim::{Eval, Forces, Observer, State};
@@ -275,14 +275,7 @@ fn map_observer<A: Real, B: Real>(
 #[inline(always)]
 fn map_forces<A: Copy, B>(o: &Forces<A>, f: impl Fn(A) -> B) -> Forces<B> {
     Forces {
-        contact: ContactLaw {
-            series_stiffness_n_per_m: f(o.contact.series_stiffness_n_per_m),
-            damping: match o.contact.damping {
-                DampingLaw::None => DampingLaw::None,
-                DampingLaw::Linear(c) => DampingLaw::Linear(f(c)),
-                DampingLaw::HuntCrossley(a) => DampingLaw::HuntCrossley(f(a)),
-            },
-        },
+        contact: o.contact.map(&f),
         inv_m_body: f(o.inv_m_body),
         inv_m_arm: f(o.inv_m_arm),
         inv_m_piston: f(o.inv_m_piston),

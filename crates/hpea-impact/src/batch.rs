@@ -267,10 +267,7 @@ pub fn simulate_lanes<const N: usize>(
 
 /// The force law of an empty lane: zeros (no force, no acceleration).
 const ZERO_FORCES: Forces<f64> = Forces {
-    contact: ContactLaw {
-        series_stiffness_n_per_m: 0.0,
-        damping: DampingLaw::None,
-    },
+    contact: ContactLaw::ZERO,
     inv_m_body: 0.0,
     inv_m_arm: 0.0,
     inv_m_piston: 0.0,
@@ -406,10 +403,7 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             options,
             slots: std::array::from_fn(|_| None),
             forces: Forces {
-                contact: ContactLaw {
-                    series_stiffness_n_per_m: z,
-                    damping,
-                },
+                contact: ContactLaw::uniform(z, damping),
                 inv_m_body: z,
                 inv_m_arm: z,
                 inv_m_piston: z,
@@ -488,7 +482,9 @@ impl<'a, 'j, const N: usize> LaneRuns<'a, 'j, N> {
             None => (ZERO_FORCES, 0.0),
         };
         let l = &mut self.forces;
-        l.contact.series_stiffness_n_per_m.0[i] = f.contact.series_stiffness_n_per_m;
+        for (lane, x) in l.contact.springs_mut().into_iter().zip(f.contact.springs()) {
+            lane.0[i] = x;
+        }
         match (&mut l.contact.damping, f.contact.damping) {
             (DampingLaw::Linear(c), DampingLaw::Linear(x))
             | (DampingLaw::HuntCrossley(c), DampingLaw::HuntCrossley(x)) => c.0[i] = x,
@@ -799,7 +795,8 @@ mod tests {
     use proptest::prelude::*;
 
     /// A random impact: actuator, speed, contact point, payload, body region (stiffness,
-    /// free body or not), contact damping, protective stop, observation.
+    /// free body or not), contact damping, protective stop, observation, the cover's
+    /// thickness and the link's stiffness.
     fn job() -> impl Strategy<Value = (ImpactParams, Actuator)> {
         (
             (0usize..3, 0.0f64..1.3, 0.3f64..0.9, 0.0f64..3.0),
@@ -811,6 +808,12 @@ mod tests {
             ),
             (0u8..5, 10.0f64..150.0, 0u8..3),
             (any::<bool>(), 0.05f64..0.6, any::<bool>()),
+            // The cover's thickness (none: the paper's law; 0: a bare link; up to 10 mm, so
+            // that many runs bottom out) and the link behind it (none: rigid).
+            (
+                prop::option::of(prop_oneof![1 => Just(0.0), 4 => 0.0f64..0.01]),
+                prop::option::of(2.5e4f64..1e7),
+            ),
         )
             .prop_map(
                 |(
@@ -818,6 +821,7 @@ mod tests {
                     (k_h, damping, c, body),
                     (stop, thr, after),
                     (settled, obs_s, ctrl),
+                    (thickness, k_link),
                 )| {
                     let mut p = ImpactParams::paper();
                     p.simulation.speed_m_per_s = v;
@@ -825,6 +829,8 @@ mod tests {
                     p.payload.mass_kg = payload;
                     p.contact.body_stiffness_n_per_m = k_h;
                     p.contact.body_mass_kg = body;
+                    p.contact.cover_thickness_m = thickness;
+                    p.contact.link_stiffness_n_per_m = k_link;
                     p.contact.damping = match damping {
                         0 => ContactDamping::None,
                         1 => ContactDamping::Linear {
@@ -934,9 +940,10 @@ mod tests {
                     (true, false) => -p.abs(),
                 }
             };
+            // A cover that never bottoms out (infinite knee).
             let law = ContactLaw {
                 series_stiffness_n_per_m: lane(&|i| lanes[i].3),
-                damping: DampingLaw::None,
+                ..ContactLaw::uniform(Lanes::splat(f64::INFINITY), DampingLaw::None)
             };
             let pen: Vec<Lanes<4>> = (0..len).map(|j| lane(&|i| at(i, j))).collect();
             let f_i: Vec<Lanes<4>> = pen.iter().map(|&p| law.force_n(p, p)).collect();

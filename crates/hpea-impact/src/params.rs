@@ -470,6 +470,17 @@ pub struct ContactParams {
     /// region is free and moves with this effective mass (ISO/TS 15066 Table A.3 `m_H`), the
     /// two-body model of Annex A.
     pub body_mass_kg: Option<f64>,
+    /// The cover's thickness `t_c`, the most it can be compressed (`hpea_contact`: past
+    /// `F_b = K_c t_c` the link behind it carries the load). Unset (the paper's head
+    /// impacts): a cover that never bottoms out, eqs. 40-41 as published; 0: a bare link.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cover_thickness_m: Option<f64>,
+    /// The link's own stiffness `K_link` behind a bottomed-out cover, at least
+    /// `cover_stiffness_n_per_m`. Unset: rigid
+    /// ([`hpea_contact::DEFAULT_LINK_STIFFNESS_N_PER_M`], the ISO/TS 15066 Annex A model:
+    /// past the knee the body region's own stiffness acts alone, the largest force).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link_stiffness_n_per_m: Option<f64>,
 }
 
 impl Default for ContactParams {
@@ -479,17 +490,25 @@ impl Default for ContactParams {
             body_stiffness_n_per_m: 150e3,
             damping: ContactDamping::None,
             body_mass_kg: None,
+            cover_thickness_m: None,
+            link_stiffness_n_per_m: None,
         }
     }
 }
 
 impl ContactParams {
-    /// The contact law these parameters describe.
+    /// The contact law these parameters describe (an unset thickness: infinite, an unset
+    /// link stiffness: rigid).
     pub fn model(&self) -> ContactModel {
         ContactModel::new(
             self.body_stiffness_n_per_m,
             self.cover_stiffness_n_per_m,
             self.damping,
+        )
+        .with_cover(
+            self.cover_thickness_m.unwrap_or(f64::INFINITY),
+            self.link_stiffness_n_per_m
+                .unwrap_or(hpea_contact::DEFAULT_LINK_STIFFNESS_N_PER_M),
         )
     }
 }
@@ -868,6 +887,23 @@ impl ImpactParams {
         }
         if let Some(m) = self.contact.body_mass_kg {
             positive("contact.body_mass_kg", m)?;
+        }
+        if let Some(t) = self.contact.cover_thickness_m {
+            within("contact.cover_thickness_m", t, 0.0, 1.0)?;
+        }
+        if let Some(k) = self.contact.link_stiffness_n_per_m {
+            // A link softer than its cover would make bottoming soften the contact.
+            let k_c = self.contact.cover_stiffness_n_per_m;
+            if !(k.is_finite() && k >= k_c) {
+                return Err(ImpactError::invalid(
+                    "contact.link_stiffness_n_per_m",
+                    k,
+                    &format!(
+                        "a finite number >= contact.cover_stiffness_n_per_m = {} N/m: the link behind the cover is at least as stiff as the cover; leave it unset for a rigid link",
+                        hpea_fmt::short(k_c)
+                    ),
+                ));
+            }
         }
         if let Some(stop) = &self.stop {
             stop.validate()?;

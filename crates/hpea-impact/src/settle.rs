@@ -29,7 +29,15 @@
 //!    F_bound = F + sqrt(F^2 + 2 K_hc (V + c))
 //!    ```
 //!
-//!    plus, with contact damping, the damping force at the largest speed the energy allows,
+//!    A cover that bottoms out (`contact.cover_thickness_m`) makes the contact spring
+//!    piecewise linear and hardening (`hpea_contact`): `K_hc x^2/2` in `V` is then its stored
+//!    energy `U(x)`, and `F_bound` the force where `U(x) - F x = V + c` on its stiff branch,
+//!    `F + sqrt((F - F_b)^2 + 2 K_hl (V + c + F x_b - F_b x_b/2))`
+//!    ([`hpea_contact::Bottoming::largest_force_n`]); the soft slope's `F_bound` would
+//!    understate the force once the energy reaches the knee. `x_r` and `v_max` keep the soft
+//!    slope's bounds, which are larger.
+//!
+//!    To it is added, with contact damping, the damping force at the largest speed the energy allows,
 //!    `v_max = sqrt(2 (V - P_min) / m_r)` with `P_min = -F^2/(2 K_hc) - c`. The run is
 //!    settled as soon as `F_bound <= peak + band` (no later force can exceed what was
 //!    already seen by more than the band) and the peak has been passed (the force is more
@@ -212,6 +220,9 @@ pub struct Settling {
 pub(crate) struct EnergyBound {
     /// `K_hc`.
     pub k_contact: f64,
+    /// Where the cover bottoms out and the spring past it ([`hpea_contact::Bottoming`];
+    /// `NEVER` for the paper's law).
+    pub bottoming: hpea_contact::Bottoming,
     /// `K_air` (0 for the electric).
     pub k_air: f64,
     /// `m_r`.
@@ -240,17 +251,20 @@ pub(crate) struct Snapshot {
 pub(crate) fn energy_bound(c: &EnergyBound, s: &Snapshot) -> (f64, f64, f64) {
     let k = c.k_contact;
     let pen = s.x_r.max(0.0);
+    // The contact spring's stored energy: `K_hc pen^2/2` (these bits) until the cover
+    // bottoms out, the hardening spring's past it.
+    let u_contact = c.bottoming.energy_j(k, pen);
     let (v, offset) = if s.pneumatic {
         let u = s.x_p - s.x_r;
         let v = 0.5 * c.m_arm * s.v_r * s.v_r
             + 0.5 * c.m_piston * s.v_p * s.v_p
             + 0.5 * c.k_air * u * u
-            + 0.5 * k * pen * pen
+            + u_contact
             - s.f_a * s.x_p
             - s.f_m * s.x_r;
         (v, s.f_a * s.f_a / (2.0 * c.k_air))
     } else {
-        let v = 0.5 * c.m_arm * s.v_r * s.v_r + 0.5 * k * pen * pen - s.f_a * s.x_r;
+        let v = 0.5 * c.m_arm * s.v_r * s.v_r + u_contact - s.f_a * s.x_r;
         (v, 0.0)
     };
     let f = s.f_a + s.f_m;
@@ -260,8 +274,11 @@ pub(crate) fn energy_bound(c: &EnergyBound, s: &Snapshot) -> (f64, f64, f64) {
     } else {
         -offset
     };
-    let f_spring = f.max(0.0) + (f * f + 2.0 * k * (v + offset)).max(0.0).sqrt();
-    let x_max = f_spring / k;
+    // The soft slope's bound, `f_spring_soft`, and `x_max` from it: the hardening spring
+    // stores at least as much energy at every penetration, so it reaches no further. Its
+    // force there is larger: `largest_force_n` inverts the piecewise energy.
+    let f_spring = c.bottoming.largest_force_n(k, f, v + offset);
+    let x_max = (f.max(0.0) + (f * f + 2.0 * k * (v + offset)).max(0.0).sqrt()) / k;
     let v_max = (2.0 * (v - p_min).max(0.0) / c.m_arm).sqrt();
     let (c_lin, alpha) = c.damping;
     let f_bound = f_spring + c_lin * v_max + f_spring * alpha * v_max;
@@ -275,6 +292,7 @@ mod tests {
     fn electric() -> EnergyBound {
         EnergyBound {
             k_contact: 2.0e4,
+            bottoming: hpea_contact::Bottoming::NEVER,
             k_air: 0.0,
             m_arm: 3.0,
             m_piston: 1.0,

@@ -148,8 +148,13 @@ pub struct ImpactResult {
     pub time_of_first_contact_peak_s: f64,
     /// Largest deflection of the body region hit (the skull in the paper), `max F_i / K_h`.
     pub max_body_deflection_m: f64,
-    /// Largest cover deflection, `max F_i / K_c`.
+    /// Largest cover deflection at the peak force: `F / K_c`, or past the cover's bottoming
+    /// its thickness plus the link's share ([`hpea_contact::ContactModel::cover_deflection_m`]).
     pub max_cover_deflection_m: f64,
+    /// Whether the peak force bottomed the cover out (`F > K_c t_c`); `None` without a cover
+    /// thickness (`contact.cover_thickness_m` unset: never). Not serialised when `None`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cover_bottomed_out: Option<bool>,
     /// Whether contact was ever made (not with zero speed from zero error).
     pub contact_made: bool,
     /// Whether contact was lost after it was made.
@@ -950,6 +955,7 @@ impl<'a> Run<'a> {
         });
         let bound_consts = EnergyBound {
             k_contact: contact.series_stiffness_n_per_m,
+            bottoming: contact.bottoming(),
             k_air: forces.k_air,
             m_arm: model.arm_mass_kg,
             m_piston: model.piston_mass_kg.unwrap_or(1.0),
@@ -1501,8 +1507,7 @@ impl<'a> Run<'a> {
         let stopped_at = self.stopped_at;
         let model = self.model;
 
-        let k_h = self.params.contact.body_stiffness_n_per_m;
-        let k_c = self.params.contact.cover_stiffness_n_per_m;
+        let contact = self.params.contact.model();
         Ok(ImpactResult {
             actuator: self.actuator,
             speed_m_per_s: v0,
@@ -1518,8 +1523,9 @@ impl<'a> Run<'a> {
             time_of_peak_s: n_peak * dt + dt,
             first_contact_peak_force_n: first_peak,
             time_of_first_contact_peak_s: n_first_peak * dt + dt,
-            max_body_deflection_m: peak / k_h,
-            max_cover_deflection_m: peak / k_c,
+            max_body_deflection_m: contact.body_deflection_m(peak),
+            max_cover_deflection_m: contact.cover_deflection_m(peak),
+            cover_bottomed_out: contact.bottomed_out(peak),
             // A contact was made exactly when one was counted.
             contact_made: contacts > 0.0,
             contact_lost: lost_time.is_some(),

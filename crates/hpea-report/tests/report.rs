@@ -365,6 +365,7 @@ fn the_max_speed_figure_searches_at_most_the_capped_distances_and_says_so() {
                 constrained: true,
                 surface: hpea_sweep::ContactSurface::NotGiven,
                 cover_stiffness_n_per_m: None,
+                cover_thickness_m: None,
             })
             .collect(),
         payloads_kg: vec![0.0],

@@ -377,8 +377,13 @@ pub struct ImpactJson<'a> {
     pub time_of_first_contact_peak_s: f64,
     /// Largest body (skull) deflection.
     pub max_body_deflection_m: f64,
-    /// Largest cover deflection.
+    /// Largest cover deflection (capped at the cover's thickness plus the link's share once
+    /// it bottoms out).
     pub max_cover_deflection_m: f64,
+    /// Whether the peak bottomed the cover out (`F > K_c t_c`); absent without a cover
+    /// thickness (`contact.cover_thickness_m` unset: the cover never bottoms out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cover_bottomed_out: Option<bool>,
     /// Whether contact was made.
     pub contact_made: bool,
     /// Whether contact was lost after the first impact.
@@ -465,6 +470,7 @@ pub fn impact_json<'a>(scenario: &'a Scenario, run: &'a Evaluated) -> ImpactJson
         time_of_first_contact_peak_s: r.time_of_first_contact_peak_s,
         max_body_deflection_m: r.max_body_deflection_m,
         max_cover_deflection_m: r.max_cover_deflection_m,
+        cover_bottomed_out: r.cover_bottomed_out,
         contact_made: r.contact_made,
         contact_lost: r.contact_lost,
         contact_lost_time_s: r.contact_lost_time_s,
@@ -568,9 +574,9 @@ pub fn first_contacts(scene: &hpea_scene::Scene) -> Result<Vec<hpea_scene::Conta
 /// The contact points of a sweep over the scenario's `[scene]`: one per body the swept arm
 /// reaches ([`first_contacts`]), each with the lever arm `d_i` of the contact, its body
 /// region, whether the body is constrained, the scenario's contact surface and the cover
-/// stiffness of the link that touches; and the scene arm's driven inertia, which replaces
-/// `link.inertia_kg_m2` (so the reflected mass, eq. 30, is the scene's). An arm that reaches
-/// no body is an error ([`RunError::SceneUnreached`]), never an empty sweep.
+/// stiffness and thickness of the link that touches; and the scene arm's driven inertia,
+/// which replaces `link.inertia_kg_m2` (so the reflected mass, eq. 30, is the scene's). An
+/// arm that reaches no body is an error ([`RunError::SceneUnreached`]), never an empty sweep.
 pub fn scene_contacts(scenario: &Scenario) -> Result<SceneContacts, RunError> {
     let surface = scenario.contact_surface()?;
     let scene = build_scene(scenario)?;
@@ -578,6 +584,7 @@ pub fn scene_contacts(scenario: &Scenario) -> Result<SceneContacts, RunError> {
     if contacts.is_empty() {
         return Err(RunError::SceneUnreached);
     }
+    let links = scenario.scene.as_ref().map_or(&[][..], |p| &p.links[..]);
     Ok(SceneContacts {
         driven_inertia_kg_m2: scene.driven_inertia_kg_m2(),
         contact_points: contacts
@@ -589,6 +596,11 @@ pub fn scene_contacts(scenario: &Scenario) -> Result<SceneContacts, RunError> {
                 constrained: c.constrained,
                 surface,
                 cover_stiffness_n_per_m: Some(c.cover_stiffness_n_per_m),
+                // The touching link's cover (the payload's is the last link's, as its
+                // stiffness is): it bottoms out past K_c t_c (`hpea_contact`).
+                cover_thickness_m: links
+                    .get(c.link_index.unwrap_or(links.len().wrapping_sub(1)))
+                    .map(|l| l.cover_thickness_m),
             })
             .collect(),
     })
@@ -686,6 +698,7 @@ pub fn max_speed_spec(
             constrained,
             surface: scenario.contact_surface()?,
             cover_stiffness_n_per_m: None,
+            cover_thickness_m: None,
         }],
         payloads_kg: vec![payload_kg],
         speeds_m_per_s: vec![0.0],
@@ -766,6 +779,7 @@ pub fn sweep_spec(
                         constrained,
                         surface,
                         cover_stiffness_n_per_m: None,
+                        cover_thickness_m: None,
                     });
                 }
             }

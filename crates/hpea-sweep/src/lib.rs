@@ -206,6 +206,11 @@ pub struct ContactPoint {
     pub surface: ContactSurface,
     /// The cover's stiffness at this contact (None: the base parameters').
     pub cover_stiffness_n_per_m: Option<f64>,
+    /// The cover's thickness at this contact, the most it compresses before the link
+    /// carries the load (`hpea_contact`; None: the base parameters' `contact.cover_thickness_m`).
+    /// Not serialised when None, so a sweep without it keeps its manifest hash.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cover_thickness_m: Option<f64>,
 }
 
 impl ContactPoint {
@@ -317,6 +322,32 @@ impl SweepSpec {
                 ));
             }
             c.surface.validate()?;
+            if let Some(t) = c.cover_thickness_m {
+                if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+                    return Err(invalid(
+                        &format!("cover_thickness_m of contact point {}", c.label),
+                        t,
+                        "a finite number in [0, 1] m",
+                    ));
+                }
+            }
+            // A point's own cover stiffness against the link behind it (the base's
+            // contact.link_stiffness_n_per_m, checked against the base's cover there).
+            if let (Some(k_c), Some(k_l)) = (
+                c.cover_stiffness_n_per_m,
+                self.base.contact.link_stiffness_n_per_m,
+            ) {
+                if !(k_c <= k_l) {
+                    return Err(invalid(
+                        &format!("cover_stiffness_n_per_m of contact point {}", c.label),
+                        k_c,
+                        &format!(
+                            "at most contact.link_stiffness_n_per_m = {} N/m: the link behind the cover is at least as stiff as the cover",
+                            hpea_fmt::short(k_l)
+                        ),
+                    ));
+                }
+            }
         }
         // The same region at the same distance twice (a body region or a contact distance
         // listed twice, or two scene bodies with one name).
@@ -403,6 +434,9 @@ impl SweepSpec {
         p.contact.body_mass_kg = (!c.constrained).then_some(data.effective_mass_kg);
         if let Some(k) = c.cover_stiffness_n_per_m {
             p.contact.cover_stiffness_n_per_m = k;
+        }
+        if let Some(t) = c.cover_thickness_m {
+            p.contact.cover_thickness_m = Some(t);
         }
         p
     }
@@ -1563,7 +1597,9 @@ pub struct MaxSpeed {
     /// area. `None` where contact is not permissible.
     pub annex_a_max_speed_m_per_s: Option<f64>,
     /// The same two-body formula with the cover and region springs in series
-    /// (`k = K_c K_h / (K_c + K_h)`, the simulation's spring) and the same `mu` and limit:
+    /// (`k = K_c K_h / (K_c + K_h)`, the simulation's spring; past a cover's bottoming the
+    /// hardening spring's energy, `hpea_contact::ContactModel::two_body_max_speed_m_per_s`)
+    /// and the same `mu` and limit:
     /// what the simulation equals with controllers and friction off. Not the standard's
     /// figure (the softer spring gives a higher speed).
     pub two_body_with_cover_max_speed_m_per_s: Option<f64>,
@@ -1641,9 +1677,13 @@ pub fn max_speed(
         lowest_non_pass_verdict: None,
         limiting: String::new(),
         annex_a_max_speed_m_per_s: two_body(data.spring_constant_n_per_m),
-        two_body_with_cover_max_speed_m_per_s: two_body(
-            base_params.contact.model().series_stiffness_n_per_m,
-        ),
+        // The cover's law, bottoming included (`v = F / sqrt(mu K_hc)` below the knee).
+        two_body_with_cover_max_speed_m_per_s: {
+            let cover = base_params.contact.model();
+            two_body(cover.series_stiffness_n_per_m)
+                .and(f_lim.zip(mu))
+                .map(|(f, mu)| cover.two_body_max_speed_m_per_s(f, mu))
+        },
         pressure_assessed: c.surface.is_given(),
         robot_mass_kg: m_r,
         note: String::new(),
@@ -1727,6 +1767,7 @@ mod tests {
             constrained,
             surface: ContactSurface::NotGiven,
             cover_stiffness_n_per_m: None,
+            cover_thickness_m: None,
         }
     }
 
@@ -2526,6 +2567,7 @@ mod tests {
                 constrained,
                 surface: ContactSurface::sphere(0.04, None, cover()).unwrap(),
                 cover_stiffness_n_per_m: None,
+                cover_thickness_m: None,
             }];
             s.payloads_kg = vec![payload];
             s.speeds_m_per_s = vec![speed];

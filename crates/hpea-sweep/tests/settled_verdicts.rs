@@ -23,6 +23,7 @@ fn point(region: BodyRegion, d: f64, constrained: bool) -> ContactPoint {
         constrained,
         surface: hpea_sweep::ContactSurface::NotGiven,
         cover_stiffness_n_per_m: None,
+        cover_thickness_m: None,
     }
 }
 

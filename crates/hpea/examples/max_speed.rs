@@ -30,6 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 constrained: true,
                 surface: ContactSurface::NotGiven,
                 cover_stiffness_n_per_m: None,
+                cover_thickness_m: None,
             })
             .collect(),
         payloads_kg: vec![payload_kg],

@@ -21,6 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         constrained: true,
         surface,
         cover_stiffness_n_per_m: None,
+        cover_thickness_m: None,
     };
     let spec = SweepSpec {
         base: scenario.validated_params()?.clone(),

@@ -117,6 +117,7 @@ pub(crate) fn equals_max_speed() -> Result<Value, String> {
             constrained: true,
             surface: hpea_contact::ContactSurface::NotGiven,
             cover_stiffness_n_per_m: Some(25_000.0),
+            cover_thickness_m: None,
         }],
         payloads_kg: vec![0.0],
         speeds_m_per_s: vec![row.contact.approach_speed_m_per_s],
