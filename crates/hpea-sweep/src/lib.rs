@@ -337,7 +337,7 @@ impl SweepSpec {
                 c.cover_stiffness_n_per_m,
                 self.base.contact.link_stiffness_n_per_m,
             ) {
-                if !(k_c <= k_l) {
+                if k_c.partial_cmp(&k_l) == Some(std::cmp::Ordering::Greater) || k_c.is_nan() {
                     return Err(invalid(
                         &format!("cover_stiffness_n_per_m of contact point {}", c.label),
                         k_c,
