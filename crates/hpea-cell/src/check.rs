@@ -469,6 +469,12 @@ impl Check<'_> {
                 constrained: region.constrained,
                 surface: self.link_surfaces[c.link],
                 cover_stiffness_n_per_m: part_cover,
+                cover_thickness_m: self
+                    .cell
+                    .parts
+                    .iter()
+                    .find(|p| p.link == c.link)
+                    .map(|p| p.cover.thickness_m),
             }],
             payloads_kg: vec![0.0],
             speeds_m_per_s: vec![c.approach_speed_m_per_s.min(10.0)],
@@ -730,7 +736,7 @@ impl Check<'_> {
                 (Outcome, f64, hpea_iso15066::PressureAssessment, String),
                 String,
             > {
-                let f = v * (mu * k).sqrt();
+                let f = params.contact.model().two_body_peak_force_n(mu, v);
                 let fc = self
                     .limits
                     .check_peak_force(region.region, ct, f)
@@ -937,8 +943,10 @@ impl Check<'_> {
             .map(|p| p.cover.stiffness_n_per_m);
         let mut cp = self.base.contact.clone();
         cp.body_stiffness_n_per_m = data.spring_constant_n_per_m;
-        if let Some(kc) = part_cover {
-            cp.cover_stiffness_n_per_m = kc;
+        if let Some(part) = self.cell.parts.iter().find(|p| p.link == c.link) {
+            // The link's cover: its stiffness, and its thickness, at which it bottoms out.
+            cp.cover_stiffness_n_per_m = part.cover.stiffness_n_per_m;
+            cp.cover_thickness_m = Some(part.cover.thickness_m);
         }
         cp.body_mass_kg = (!region.constrained).then_some(data.effective_mass_kg);
         let contact = cp.model();
@@ -991,6 +999,7 @@ impl Check<'_> {
             constrained: region.constrained,
             surface: self.link_surfaces[c.link],
             cover_stiffness_n_per_m: part_cover,
+            cover_thickness_m: cp.cover_thickness_m,
         };
         let judge = |v: f64| -> (PointResult, Option<hpea_arm::ArmImpactResult>) {
             let mut pr = PointResult {
@@ -1081,7 +1090,7 @@ impl Check<'_> {
         if let Some(m_u) = &m_arm {
             let mu = hpea_iso15066::annex_a::reduced_mass_kg(data.effective_mass_kg, *m_u);
             if let (false, Ok(mu)) = (region.constrained, mu) {
-                let f2 = v0 * (mu * contact.series_stiffness_n_per_m).sqrt();
+                let f2 = contact.two_body_peak_force_n(mu, v0);
                 row.two_body_force_n = Some(f2);
                 row.annex_a_max_speed_m_per_s = row.limit_n.and_then(|l| {
                     hpea_iso15066::annex_a::max_permissible_speed_from_force_m_per_s(
