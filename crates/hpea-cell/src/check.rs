@@ -199,7 +199,8 @@ pub struct Row {
     /// ([`crate::StopParams::deceleration_rad_per_s2`]).
     pub stop_deceleration_rad_per_s2: Option<f64>,
     /// Which model judged the row: `whole-arm` (every joint's drive, gravity, the whole
-    /// arm's mass) or `driving-joint` (the lumped model on the driving joint alone).
+    /// arm's mass), `driving-joint` (the lumped model on the driving joint alone), or `none`
+    /// (a pose inside the person at no approach speed: not simulated, INCONCLUSIVE).
     pub model: &'static str,
     /// A clamped contact's static clamp bound: the largest force the arm can press along
     /// the normal at rest with every drive within its limit, gravity included, N
@@ -643,6 +644,7 @@ impl Check<'_> {
             }
             rows.push(if resting(i) {
                 let mut row = self.empty_row(trajectory, &contacts[i], a);
+                row.model = "none";
                 row.verdict = Outcome::Inconclusive;
                 row.note = format!(
                     "the programmed pose puts {} inside region {} with no approach speed ({} m/s): a clamping at rest is not modelled; the path goes through the person, move it or the region",

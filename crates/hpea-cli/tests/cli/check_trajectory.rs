@@ -619,3 +619,104 @@ fn clamped_rows_react_by_the_robots_stop() {
         );
     }
 }
+
+/// Issue 23's free-chest edit of the shipped cell: a free chest box (Table A.3: 40 kg,
+/// 25 N/mm, 280 N transient) where the right hand is. The verdict comes from the whole arm
+/// with the drive on, not from Annex A's closed form (which passed these rows at half the
+/// force): the t = 3.56 s wrist_3_link row has a speed scale of at most 1.5, the
+/// wrist_1_link rows at 3.64-3.70 s do not pass, and no chest row passes where its
+/// simulated force is above the transient limit; the closed form stays beside as the
+/// standard's figure, below the simulated force.
+#[test]
+fn a_free_chest_where_the_hand_is_is_judged_with_the_drive_on() {
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let shipped = shipped.canonicalize().unwrap();
+    let posture = hpea_cell::PostureParams {
+        kind: hpea_cell::PostureKind::StandingAtTable,
+        position_m: [-0.95, 0.0],
+        facing_deg: 0.0,
+        height_m: 1.75,
+        table_height_m: 0.9,
+        floor_z_m: -0.9,
+    };
+    let hand = hpea_cell::posture::regions(&posture)
+        .unwrap()
+        .into_iter()
+        .find(|r| r.name == "right-hand")
+        .unwrap();
+    let c = hand.center_m.unwrap();
+    let h = hand.half_extents_m.unwrap();
+    let text = std::fs::read_to_string(shipped.join("ur5e-cell.toml"))
+        .unwrap()
+        .replace(
+            "urdf = \"../robots/ur5e.urdf\"",
+            &format!("urdf = {:?}", shipped.join("../robots/ur5e.urdf")),
+        )
+        .replace(
+            "trajectory = \"ur5e-cell-trajectory.csv\"",
+            &format!(
+                "trajectory = {:?}",
+                shipped.join("ur5e-cell-trajectory.csv")
+            ),
+        );
+    let chest = format!(
+        "\n[[person.regions]]\nname = \"free-chest\"\nregion = \"chest\"\nconstrained = false\nshape = \"box\"\ncenter_m = [{}, {}, {}]\nhalf_extents_m = [{}, {}, {}]\nyaw_deg = {}\n",
+        c[0],
+        c[1],
+        c[2],
+        h[0],
+        h[1],
+        h[2],
+        hand.yaw_deg.unwrap_or(0.0)
+    );
+    let sb = Sandbox::new("free-chest");
+    sb.write("cell.toml", &(text + &chest));
+    let out = sb.hpea(&["check-trajectory", "cell.toml", "--out", "out"]);
+    assert!(out.status.code().is_some(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(sb.path("out/results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| {
+            // Notes hold commas: split the fixed columns before them only.
+            l.splitn(header.len(), ',').map(str::to_string).collect()
+        })
+        .collect();
+    let chest_rows: Vec<&Vec<String>> = rows
+        .iter()
+        .filter(|r| r[col("region")] == "free-chest")
+        .collect();
+    assert!(chest_rows.len() > 10, "{} chest rows", chest_rows.len());
+    let f = |r: &Vec<String>, c: &str| r[col(c)].parse::<f64>().ok();
+    let mut seen_356 = false;
+    let mut wrist_1 = 0;
+    for r in &chest_rows {
+        if r[col("model")] == "none" {
+            // A pose inside the chest at no approach speed: INCONCLUSIVE, never simulated.
+            assert_eq!(r[col("verdict")], "INCONCLUSIVE");
+            continue;
+        }
+        assert_eq!(r[col("model")], "whole-arm");
+        let verdict = r[col("verdict")].as_str();
+        let peak = f(r, "peak_force_n");
+        if let (Some(p), Some(two)) = (peak, f(r, "two_body_force_n")) {
+            assert!(p >= two * (1.0 - 1e-6), "drive on {p} below the closed form {two}");
+        }
+        if peak.is_some_and(|p| p > 280.0) {
+            assert_ne!(verdict, "PASS", "{r:?}");
+        }
+        let t = f(r, "time_s").unwrap();
+        if (t - 3.56).abs() < 1e-9 && r[col("link")] == "wrist_3_link" {
+            seen_356 = true;
+            let s = f(r, "speed_scale").unwrap_or(0.0);
+            assert!(s <= 1.5, "t = 3.56 s: speed scale {s}");
+        }
+        if (3.64 - 1e-9..=3.70 + 1e-9).contains(&t) && r[col("link")] == "wrist_1_link" {
+            wrist_1 += 1;
+            assert_ne!(verdict, "PASS", "{r:?}");
+        }
+    }
+    assert!(seen_356, "no t = 3.56 s wrist_3_link row on the chest");
+    assert!(wrist_1 >= 1, "no wrist_1_link rows at 3.64-3.70 s on the chest");
+}
