@@ -236,7 +236,8 @@ fn error_status(summary: &Summary) -> ExitCode {
 pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let mut scenario = load(&args.scenario, &args.limits)?;
     args.surface.apply(&mut scenario)?;
-    scenario.validated_params().map_err(Failure::input)?;
+    // The actuators' own sections are checked with the spec, for the actuators it runs.
+    scenario.validated_shared_params().map_err(Failure::input)?;
     let spec = build_spec(&scenario, args)?;
     let shard = match &args.shard {
         Some(t) => parse_shard(t).map_err(Failure::input)?,
@@ -361,7 +362,8 @@ pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
 pub fn max_speed(args: &MaxSpeedArgs) -> Result<(), Failure> {
     let mut scenario = load(&args.scenario, &args.limits)?;
     args.surface.apply(&mut scenario)?;
-    scenario.validated_params().map_err(Failure::input)?;
+    // The actuators' own sections are checked with the spec, for the actuators it runs.
+    scenario.validated_shared_params().map_err(Failure::input)?;
     let actuator: Actuator = args
         .actuator
         .parse()

@@ -309,7 +309,7 @@ fn approach_setup<'a>(
     valves: &ValveModels,
     actuator: Actuator,
 ) -> Result<(ApproachContext<'a>, ApproachState), CoupledError> {
-    impact.validate()?;
+    impact.validate_for(actuator)?;
     full.validate()?;
     if actuator == Actuator::Electric {
         return Err(invalid(

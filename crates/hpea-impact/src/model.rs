@@ -139,11 +139,81 @@ pub fn pneumatic_torque_limit_nm(params: &ImpactParams) -> f64 {
         .unwrap_or_else(|| a.rack_and_pinion().torque_limit_nm(&a.supply()))
 }
 
+/// The error of a pneumatic or hybrid arm without mass, `M_r - M_p <= 0` (eq. 42 divides
+/// by the arm mass `M_r^- = M_r - M_p`), naming the field that departs from the paper's
+/// preset (a field a scenario states; every other one is the preset, and the preset is
+/// valid), with the range that follows from the others. `M_r = (I_a + I_link + m d_p^2) /
+/// d_i^2` falls with a smaller actuator or link inertia and a longer lever arm, and `M_p`
+/// is the piston mass: these four can make the arm massless (the payload only adds to
+/// `M_r`). Checked in that order; when several depart, the piston mass is named first,
+/// and the link (the body that carries the cover) when none does. Issue 24, item 8: `[link]
+/// inertia_kg_m2 = 0` was reported against `pneumatic.piston_equivalent_mass_kg`.
+fn arm_mass_error(params: &ImpactParams, m_r: f64) -> ImpactError {
+    let paper = ImpactParams::paper();
+    let p = &params.pneumatic;
+    let d_i = params.simulation.contact_distance_m;
+    let d2 = d_i * d_i;
+    let m_p = p.piston_equivalent_mass_kg;
+    let payload = params.payload.mass_kg * params.payload.distance_m.powi(2);
+    let why = format!(
+        "eq. 42 needs the arm mass M_r - M_p > 0, with M_r = (pneumatic.actuator_inertia_kg_m2 + link.inertia_kg_m2 + payload.mass_kg payload.distance_m^2) / simulation.contact_distance_m^2 = {m_r:.4} kg and M_p = pneumatic.piston_equivalent_mass_kg = {m_p} kg at d_i = {d_i} m"
+    );
+    if m_p != paper.pneumatic.piston_equivalent_mass_kg {
+        return ImpactError::invalid(
+            "pneumatic.piston_equivalent_mass_kg",
+            m_p,
+            &format!(
+                "below the equivalent robot mass M_r = {m_r:.4} kg at d_i = {d_i} m (eq. 42 needs M_r - M_p > 0)"
+            ),
+        );
+    }
+    let link = params.link.inertia_kg_m2;
+    let actuator = p.actuator_inertia_kg_m2;
+    let (field, value, bound, unit) =
+        if link == paper.link.inertia_kg_m2 && actuator != paper.pneumatic.actuator_inertia_kg_m2 {
+            (
+                "pneumatic.actuator_inertia_kg_m2",
+                actuator,
+                m_p * d2 - link - payload,
+                "kg m^2",
+            )
+        } else if link == paper.link.inertia_kg_m2 && d_i != paper.simulation.contact_distance_m {
+            (
+                "simulation.contact_distance_m",
+                d_i,
+                ((actuator + link + payload) / m_p).sqrt(),
+                "m",
+            )
+        } else {
+            (
+                "link.inertia_kg_m2",
+                link,
+                m_p * d2 - actuator - payload,
+                "kg m^2",
+            )
+        };
+    let side = if field == "simulation.contact_distance_m" {
+        "<"
+    } else {
+        ">"
+    };
+    ImpactError::invalid(
+        field,
+        value,
+        &format!(
+            "a finite number {side} {} {unit} for a pneumatic or hybrid run: {why}",
+            hpea_fmt::rounded(bound)
+        ),
+    )
+}
+
 impl ContactPointModel {
-    /// Reduces `params` to the contact point for `actuator`. `params` must have passed
-    /// [`ImpactParams::validate`]; a pneumatic arm mass `M_r - M_p <= 0` is rejected here.
+    /// Reduces `params` to the contact point for `actuator`, after checking what this
+    /// actuator's run uses ([`ImpactParams::validate_for`]: the other actuators' sections
+    /// are not this run's business); a pneumatic arm mass `M_r - M_p <= 0` is rejected
+    /// here ([`arm_mass_error`]).
     pub fn new(params: &ImpactParams, actuator: Actuator) -> Result<Self, ImpactError> {
-        params.validate()?;
+        params.validate_for(actuator)?;
         let d_i = params.simulation.contact_distance_m;
         let d2 = d_i * d_i;
         let payload = params.payload.mass_kg * params.payload.distance_m.powi(2);
@@ -187,13 +257,7 @@ impl ContactPointModel {
                 let m_r = (p.actuator_inertia_kg_m2 + params.link.inertia_kg_m2 + payload) / d2;
                 let m_p = p.piston_equivalent_mass_kg;
                 if m_r - m_p <= 0.0 {
-                    return Err(ImpactError::invalid(
-                        "pneumatic.piston_equivalent_mass_kg",
-                        m_p,
-                        &format!(
-                            "below the equivalent robot mass M_r = {m_r:.4} kg at d_i = {d_i} m (eq. 42 needs M_r - M_p > 0)"
-                        ),
-                    ));
+                    return Err(arm_mass_error(params, m_r));
                 }
                 let (fk, fs, kv) = friction_at_contact(&p.friction, d_i);
                 let hybrid = actuator == Actuator::Hybrid;

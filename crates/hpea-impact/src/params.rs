@@ -780,6 +780,22 @@ impl FrictionParams {
             format_args!("{prefix}.viscous_nm_s_per_rad"),
             self.viscous_nm_s_per_rad,
         )?;
+        // Karnopp's model (eq. 31) holds the joint while the net force stays within f_s and
+        // opposes motion with f_k once it slips: with f_k > f_s a joint that breaks away
+        // would be pushed back harder than it was held, which no friction does (Karnopp
+        // 1985, ASME J. Dyn. Syst. Meas. Control 107(1); Olsson et al. 1998, Eur. J.
+        // Control 4(3), where f_k <= f_s is the Stribeck curve's premise).
+        if self.kinetic_torque_nm > self.static_torque_nm {
+            return Err(ImpactError::invalid(
+                &format!("{prefix}.kinetic_torque_nm"),
+                self.kinetic_torque_nm,
+                &format!(
+                    "a finite number in [0, {}] N m: at most {prefix}.static_torque_nm = {} N m (Karnopp's friction model, eq. 31, needs static >= kinetic)",
+                    hpea_fmt::short(self.static_torque_nm),
+                    hpea_fmt::short(self.static_torque_nm),
+                ),
+            ));
+        }
         Ok(())
     }
 }
@@ -790,8 +806,36 @@ impl ImpactParams {
         Self::default()
     }
 
-    /// Checks every number. The first problem found is returned, naming the field.
+    /// Checks every number, those of all three actuators included. The first problem found
+    /// is returned, naming the field. A run of one actuator checks what it uses instead
+    /// ([`ImpactParams::validate_for`]).
     pub fn validate(&self) -> Result<(), ImpactError> {
+        self.validate_shared()?;
+        self.validate_electric()?;
+        self.validate_pneumatic()?;
+        self.validate_hybrid()
+    }
+
+    /// Checks what a run of `actuator` uses: the sections every actuator shares
+    /// ([`ImpactParams::validate_shared`]) and the actuator's own (`[electric]`;
+    /// `[pneumatic]`; `[pneumatic]` and `[hybrid]`). A value of an actuator that is not run
+    /// is never what this run reports (issue 24, item 8: an electric run was refused for
+    /// `pneumatic.piston_equivalent_mass_kg`).
+    pub fn validate_for(&self, actuator: crate::Actuator) -> Result<(), ImpactError> {
+        self.validate_shared()?;
+        match actuator {
+            crate::Actuator::Electric => self.validate_electric(),
+            crate::Actuator::Pneumatic => self.validate_pneumatic(),
+            crate::Actuator::Hybrid => {
+                self.validate_pneumatic()?;
+                self.validate_hybrid()
+            }
+        }
+    }
+
+    /// Checks the sections every actuator uses: `[simulation]`, `[contact]`, `[stop]`,
+    /// `[link]` and `[payload]`.
+    pub fn validate_shared(&self) -> Result<(), ImpactError> {
         let s = &self.simulation;
         within("simulation.speed_m_per_s", s.speed_m_per_s, 0.0, 10.0)?;
         within(
@@ -803,13 +847,24 @@ impl ImpactParams {
         within("simulation.window_s", s.window_s, 1e-6, 60.0)?;
         positive("simulation.dt_s", s.dt_s)?;
         positive("simulation.controller_period_s", s.controller_period_s)?;
-        if s.dt_s > s.controller_period_s {
+        s.settling.validate("simulation.settling")?;
+        // The step's range follows from the other fields: at most one controller period (the
+        // zero-order hold is sampled on the step grid), and at least the longest
+        // observation over `MAX_STEPS` (a run's step count, and its time, stay bounded).
+        // Both observation times have ranges of their own (at most 60 s), so a run that
+        // would need more steps has a step that is too small: the step is what is named
+        // (issue 24, item 9, named `max_observation_s` for `dt_s = 1e-12`).
+        const MAX_STEPS: f64 = 1e9;
+        let longest_s = s.settling.max_observation_s.max(s.window_s);
+        if s.dt_s > s.controller_period_s || longest_s / s.dt_s > MAX_STEPS {
             return Err(ImpactError::invalid(
                 "simulation.dt_s",
                 s.dt_s,
                 &format!(
-                    "at most simulation.controller_period_s = {} s",
-                    s.controller_period_s
+                    "a finite number in [{lo}, {hi}] s that divides simulation.controller_period_s into whole steps: at least max(simulation.settling.max_observation_s, simulation.window_s) / {steps} = {lo} s (at most {steps} integration steps), at most simulation.controller_period_s = {hi} s",
+                    lo = hpea_fmt::rounded(longest_s / MAX_STEPS),
+                    hi = hpea_fmt::short(s.controller_period_s),
+                    steps = hpea_fmt::short(MAX_STEPS),
                 ),
             ));
         }
@@ -823,21 +878,6 @@ impl ImpactParams {
                 "simulation.window_s",
                 s.window_s,
                 &format!("at least simulation.dt_s = {} s", s.dt_s),
-            ));
-        }
-        s.settling.validate("simulation.settling")?;
-        if s.settling.max_observation_s / s.dt_s > 1e9 {
-            return Err(ImpactError::invalid(
-                "simulation.settling.max_observation_s",
-                s.settling.max_observation_s,
-                "at most 1e9 integration steps (max_observation_s / dt_s)",
-            ));
-        }
-        if s.window_s / s.dt_s > 1e9 {
-            return Err(ImpactError::invalid(
-                "simulation.window_s",
-                s.window_s,
-                "at most 1e9 integration steps (window_s / dt_s)",
             ));
         }
         non_negative(
@@ -875,14 +915,23 @@ impl ImpactParams {
         non_negative("link.inertia_kg_m2", self.link.inertia_kg_m2)?;
         non_negative("payload.mass_kg", self.payload.mass_kg)?;
         non_negative("payload.distance_m", self.payload.distance_m)?;
+        Ok(())
+    }
 
+    /// Checks `[electric]`.
+    fn validate_electric(&self) -> Result<(), ImpactError> {
         let e = &self.electric;
         positive("electric.actuator_inertia_kg_m2", e.actuator_inertia_kg_m2)?;
         e.friction.validate("electric.friction")?;
         positive("electric.bandwidth_hz", e.bandwidth_hz)?;
         within("electric.damping_ratio", e.damping_ratio, 1e-3, 10.0)?;
         positive("electric.max_torque_nm", e.max_torque_nm)?;
+        Ok(())
+    }
 
+    /// Checks `[pneumatic]` (the pneumatic actuator, and the hybrid's pneumatic half).
+    fn validate_pneumatic(&self) -> Result<(), ImpactError> {
+        let s = &self.simulation;
         let p = &self.pneumatic;
         positive("pneumatic.actuator_inertia_kg_m2", p.actuator_inertia_kg_m2)?;
         positive(
@@ -971,7 +1020,11 @@ impl ImpactParams {
                 ),
             ));
         }
+        Ok(())
+    }
 
+    /// Checks `[hybrid]` (the hybrid's motor).
+    fn validate_hybrid(&self) -> Result<(), ImpactError> {
         let h = &self.hybrid;
         non_negative(
             "hybrid.motor_position_gain_nm_per_rad",

@@ -628,7 +628,9 @@ impl Scenario {
                 message: format!("[scene] {e}"),
             })?;
         }
-        scenario.validated_params()?;
+        // What every actuator uses; each actuator's own sections when it is run
+        // (`validated_params` after the overrides that choose the actuators: `--actuator`).
+        scenario.validated_shared_params()?;
         scenario.validated_hpea()?;
         scenario.contact_surface()?;
         if let Some(p) = scenario.report.percentile {
@@ -708,8 +710,34 @@ impl Scenario {
         self.robustness.clone().unwrap_or_default()
     }
 
-    /// Checks every value (after any command-line overrides) and returns the parameters.
+    /// Checks every value a run of the scenario's actuators (`scenario.actuators`, after
+    /// any command-line overrides) uses and returns the parameters.
     pub fn validated_params(&self) -> Result<&ImpactParams, ScenarioError> {
+        self.validated_params_for(&self.meta.actuators)
+    }
+
+    /// Checks every value a run of `actuators` uses ([`ImpactParams::validate_for`] and the
+    /// contact-point reduction's own check, `M_r - M_p > 0`), and returns the parameters: a
+    /// field of an actuator that is not run is never what is reported.
+    pub fn validated_params_for(
+        &self,
+        actuators: &[Actuator],
+    ) -> Result<&ImpactParams, ScenarioError> {
+        let invalid = |source| ScenarioError::Invalid {
+            origin: self.origin.clone(),
+            source,
+        };
+        self.validated_shared_params()?;
+        for &a in actuators {
+            hpea_impact::ContactPointModel::new(&self.params, a).map_err(invalid)?;
+        }
+        Ok(&self.params)
+    }
+
+    /// Checks the values every actuator uses ([`ImpactParams::validate_shared`]) and that
+    /// `scenario.actuators` is not empty; the actuators' own sections are checked by
+    /// [`Scenario::validated_params_for`] for the actuators that are run.
+    pub fn validated_shared_params(&self) -> Result<&ImpactParams, ScenarioError> {
         let invalid = |source| ScenarioError::Invalid {
             origin: self.origin.clone(),
             source,
@@ -721,11 +749,7 @@ impl Scenario {
                 "a non-empty list of electric, pneumatic, hybrid",
             )));
         }
-        self.params.validate().map_err(invalid)?;
-        // The contact-point reduction has checks of its own (M_r - M_p > 0).
-        for &a in &self.meta.actuators {
-            hpea_impact::ContactPointModel::new(&self.params, a).map_err(invalid)?;
-        }
+        self.params.validate_shared().map_err(invalid)?;
         Ok(&self.params)
     }
 
@@ -902,16 +926,33 @@ mod tests {
         assert!(err.to_string().contains("knee"), "{err}");
     }
 
+    /// The actuators' own sections are checked for the actuators that are run (after the
+    /// overrides that choose them, `--actuator`), not when the file is read.
     #[test]
     fn pneumatic_mass_larger_than_arm_is_an_error_not_a_panic() {
-        let err =
+        let mut s =
             Scenario::from_toml_str("[pneumatic]\npiston_equivalent_mass_kg = 5.0\n", "<test>")
-                .unwrap_err();
+                .unwrap();
+        let err = s.validated_params().unwrap_err();
         assert!(
             err.to_string()
                 .contains("pneumatic.piston_equivalent_mass_kg"),
             "{err}"
         );
+        s.meta.actuators = vec![Actuator::Electric];
+        s.validated_params().unwrap();
+        assert!(s.validated_params_for(&[Actuator::Hybrid]).is_err());
+    }
+
+    /// Issue 24, item 8: a link without inertia is no reason to refuse an electric run;
+    /// the pneumatic run that it does break names the link.
+    #[test]
+    fn a_massless_link_is_reported_for_the_pneumatic_run_only() {
+        let mut s = Scenario::from_toml_str("[link]\ninertia_kg_m2 = 0.0\n", "<test>").unwrap();
+        let err = s.validated_params().unwrap_err().to_string();
+        assert!(err.contains("`link.inertia_kg_m2`: 0 (allowed: "), "{err}");
+        s.meta.actuators = vec![Actuator::Electric];
+        assert_eq!(s.validated_params().unwrap().link.inertia_kg_m2, 0.0);
     }
 
     #[test]

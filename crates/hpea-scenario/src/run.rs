@@ -611,7 +611,7 @@ pub fn scenario_sweep_spec(
     axes: &SweepAxes,
 ) -> Result<hpea_sweep::SweepSpec, RunError> {
     let scene = if sweep_uses_scene(scenario, axes.contact_distances_m.is_some()) {
-        scenario.validated_params()?;
+        scenario.validated_shared_params()?;
         Some(scene_contacts(scenario)?)
     } else {
         None
@@ -672,7 +672,7 @@ pub fn max_speed_spec(
     payload_kg: f64,
     constrained: Option<bool>,
 ) -> Result<hpea_sweep::SweepSpec, RunError> {
-    let p = scenario.validated_params()?;
+    let p = scenario.validated_params_for(&[actuator])?;
     let d = contact_distance_m;
     let constrained = constrained
         .unwrap_or(scenario.check.contact_type == hpea_iso15066::ContactType::QuasiStatic);
@@ -707,7 +707,12 @@ pub fn sweep_spec(
     scene: Option<SceneContacts>,
 ) -> Result<hpea_sweep::SweepSpec, RunError> {
     let sw = &scenario.sweep;
-    let p = scenario.validated_params()?;
+    let actuators = axes
+        .actuators
+        .clone()
+        .or_else(|| sw.actuators.clone())
+        .unwrap_or_else(|| scenario.meta.actuators.clone());
+    let p = scenario.validated_params_for(&actuators)?;
     if scene.is_some() && (axes.body_regions.is_some() || axes.constrained.is_some()) {
         return Err(hpea_fmt::InvalidParameter::new(
             "body_regions / constrained",
@@ -722,11 +727,6 @@ pub fn sweep_spec(
             .or_else(|| file.clone())
             .unwrap_or_else(|| vec![default])
     };
-    let actuators = axes
-        .actuators
-        .clone()
-        .or_else(|| sw.actuators.clone())
-        .unwrap_or_else(|| scenario.meta.actuators.clone());
     let speeds = pick(
         &axes.speeds_m_per_s,
         &sw.speeds_m_per_s,

@@ -329,7 +329,10 @@ impl SweepSpec {
                 .collect::<Vec<_>>(),
             |l| l.clone(),
         )?;
-        self.base.validate().map_err(from_impact)?;
+        // What the swept actuators use: another actuator's section is not this sweep's.
+        for &a in &self.actuators {
+            self.base.validate_for(a).map_err(from_impact)?;
+        }
         Ok(())
     }
 
