@@ -20,7 +20,10 @@
 //!   ([`hpea_report::trajectory::summary_json`]).
 //!
 //! Long calls release the GIL (`Python::allow_threads`) and run on rayon; a sweep checks
-//! for Ctrl-C (`Python::check_signals`) after every chunk of [`hpea_sweep::CHUNK`] points.
+//! for Ctrl-C (`Python::check_signals`) after every chunk of [`hpea_sweep::CHUNK`] points,
+//! `validate` after every case and `report` before every section
+//! ([`hpea_report::write_report_cancellable`]). Every number argument goes through one
+//! conversion (`Real`, `Whole`) that refuses a bool with a `TypeError`.
 //! Bad input raises `ValueError` with the command line's message (field, value, allowed
 //! range); a run that went non-finite raises `hpea.SimulationError`.
 
@@ -38,9 +41,9 @@ use hpea_scenario::run::{
 use hpea_scenario::Scenario;
 use hpea_sweep::{PointResult, Shard, Sink, SpeedSearch, SweepError, SweepRun};
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyList, PyTuple};
 
 pyo3::create_exception!(
     hpea,
@@ -48,6 +51,51 @@ pyo3::create_exception!(
     PyRuntimeError,
     "A simulation went non-finite (NaN or infinite state): no result, never a PASS."
 );
+
+/// Refuses a bool where a number is asked for: Python's `True` is the int 1 (and numpy's
+/// bools convert to 1.0), so `hpea.impact(speed_m_per_s=True)` ran at 1 m/s (issue 24,
+/// item 13). A `TypeError`; as an argument, PyO3 prefixes it with the argument's name.
+fn refuse_bool(ob: &Bound<'_, PyAny>) -> PyResult<()> {
+    let numpy_bool = ob
+        .get_type()
+        .name()
+        .is_ok_and(|n| matches!(n.to_string().as_str(), "bool" | "bool_"));
+    if ob.is_instance_of::<PyBool>() || numpy_bool {
+        return Err(PyTypeError::new_err(format!(
+            "{} is a bool (allowed: a number, int or float)",
+            ob.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+        )));
+    }
+    Ok(())
+}
+
+/// A real-number argument (an int, a float or anything with `__float__`, such as a numpy
+/// scalar) that is not a bool ([`refuse_bool`]): the one conversion of every float
+/// argument and list element of this module.
+#[derive(Debug, Clone, Copy)]
+struct Real(f64);
+
+impl<'py> FromPyObject<'py> for Real {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        refuse_bool(ob)?;
+        ob.extract().map(Real)
+    }
+}
+
+/// A whole-number argument (a thread count, a shard number) that is not a bool.
+#[derive(Debug, Clone, Copy)]
+struct Whole<T>(T);
+
+impl<'py, T: FromPyObject<'py>> FromPyObject<'py> for Whole<T> {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        refuse_bool(ob)?;
+        ob.extract().map(Whole)
+    }
+}
+
+fn reals(v: Vec<Real>) -> Vec<f64> {
+    v.into_iter().map(|Real(x)| x).collect()
+}
 
 /// Bad input: `ValueError` with the message the command line prints after `error: `.
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -179,8 +227,8 @@ fn trace_dict<'py>(py: Python<'py>, t: &Trace) -> PyResult<Bound<'py, PyDict>> {
 fn impact<'py>(
     py: Python<'py>,
     actuator: &str,
-    speed_m_per_s: Option<f64>,
-    contact_distance_m: Option<f64>,
+    speed_m_per_s: Option<Real>,
+    contact_distance_m: Option<Real>,
     scenario: Option<&Bound<'py, PyAny>>,
     model: &str,
     trace: bool,
@@ -192,10 +240,10 @@ fn impact<'py>(
         "all" => Actuator::ALL.to_vec(),
         a => vec![parse_actuator("actuator", a)?],
     };
-    if let Some(v) = speed_m_per_s {
+    if let Some(Real(v)) = speed_m_per_s {
         scenario.params.simulation.speed_m_per_s = v;
     }
-    if let Some(v) = contact_distance_m {
+    if let Some(Real(v)) = contact_distance_m {
         scenario.params.simulation.contact_distance_m = v;
     }
     scenario.meta.actuators = actuators.clone();
@@ -254,7 +302,10 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     let Some(s) = shard else {
         return Ok(Shard::ALL);
     };
-    let text = if let Ok((k, n)) = s.extract::<(i64, i64)>() {
+    let text = if s.is_instance_of::<PyTuple>() {
+        let (Whole(k), Whole(n)) = s
+            .extract::<(Whole<i64>, Whole<i64>)>()
+            .map_err(|e| value_error(format!("shard: {}", e.value(s.py()))))?;
         format!("{k}/{n}")
     } else if let Ok(t) = s.extract::<String>() {
         t
@@ -266,12 +317,12 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
 
 fn f64_list(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<Option<Vec<f64>>> {
     obj.map(|o| {
-        if let Ok(v) = o.extract::<f64>() {
+        if let Ok(Real(v)) = o.extract::<Real>() {
             return Ok(vec![v]);
         }
-        o.extract::<Vec<f64>>().map_err(|_| {
+        o.extract::<Vec<Real>>().map(reals).map_err(|_| {
             value_error(format!(
-                "{field}: {} (allowed: a number or a sequence of numbers)",
+                "{field}: {} (allowed: a number or a sequence of numbers, not bools)",
                 o.repr().map_or_else(|_| "?".into(), |r| r.to_string())
             ))
         })
@@ -432,12 +483,13 @@ fn sweep<'py>(
     payloads_kg: Option<&Bound<'py, PyAny>>,
     body_regions: Option<&Bound<'py, PyAny>>,
     scenario: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    threads: Option<Whole<usize>>,
     shard: Option<&Bound<'py, PyAny>>,
     constrained: Option<bool>,
     model: &str,
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let threads = threads.map(|Whole(t)| t);
     let model = parse_model(model)?;
     let scenario = load_scenario(scenario, overrides)?;
     let spec = spec_from_args(
@@ -485,11 +537,12 @@ fn _sweep_points<'py>(
     payloads_kg: Option<&Bound<'py, PyAny>>,
     body_regions: Option<&Bound<'py, PyAny>>,
     scenario: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    threads: Option<Whole<usize>>,
     constrained: Option<bool>,
     model: &str,
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<u64> {
+    let threads = threads.map(|Whole(t)| t);
     let model = parse_model(model)?;
     let scenario = load_scenario(scenario, overrides)?;
     let spec = spec_from_args(
@@ -521,11 +574,12 @@ fn _sweep_shard<'py>(
     payloads_kg: Option<&Bound<'py, PyAny>>,
     body_regions: Option<&Bound<'py, PyAny>>,
     scenario: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    threads: Option<Whole<usize>>,
     constrained: Option<bool>,
     model: &str,
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Vec<u8>, Vec<u8>)> {
+    let threads = threads.map(|Whole(t)| t);
     let model = parse_model(model)?;
     let scenario = load_scenario(scenario, overrides)?;
     let spec = spec_from_args(
@@ -609,8 +663,8 @@ fn max_speed<'py>(
     py: Python<'py>,
     actuator: &str,
     body_region: &str,
-    contact_distance_m: Option<f64>,
-    payload_kg: Option<f64>,
+    contact_distance_m: Option<Real>,
+    payload_kg: Option<Real>,
     constrained: Option<bool>,
     scenario: Option<&Bound<'py, PyAny>>,
     model: &str,
@@ -618,13 +672,13 @@ fn max_speed<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let model = parse_model(model)?;
     let scenario = load_scenario(scenario, overrides)?;
-    let p = scenario.validated_params().map_err(value_error)?;
     let a = parse_actuator("actuator", actuator)?;
+    let p = scenario.validated_params_for(&[a]).map_err(value_error)?;
     let region: BodyRegion = body_region
         .parse()
         .map_err(|e| value_error(format!("body_region: {e}")))?;
-    let payload = payload_kg.unwrap_or(p.payload.mass_kg);
-    let d = contact_distance_m.unwrap_or(p.simulation.contact_distance_m);
+    let payload = payload_kg.map_or(p.payload.mass_kg, |Real(m)| m);
+    let d = contact_distance_m.map_or(p.simulation.contact_distance_m, |Real(d)| d);
     let spec = max_speed_spec(&scenario, a, region, d, payload, constrained).map_err(run_error)?;
     let m = py
         .allow_threads(|| {
@@ -637,14 +691,45 @@ fn max_speed<'py>(
     to_py(py, &m)
 }
 
-/// Every validation case (`validation/cases.toml`), as `hpea validate --format json`.
+/// Every validation case (`validation/cases.toml`), as `hpea validate --format json`
+/// ([`hpea_validation::run_all`], case by case): Ctrl-C stops it at the next case (issue
+/// 24, item 14: it ran all cases first).
 #[pyfunction]
 fn validate(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    let outcomes = py
-        .allow_threads(hpea_validation::run_all)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    py.check_signals()?;
+    let cases = hpea_validation::cases().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let mut outcomes = Vec::with_capacity(cases.len());
+    for case in &cases {
+        outcomes.push(py.allow_threads(|| hpea_validation::run_case(case)));
+        py.check_signals()?;
+    }
     to_py(py, &outcomes)
+}
+
+/// A cancel callback for a long call that runs with the GIL released on this (the
+/// calling) thread: it takes the GIL to look for Ctrl-C (`Python::check_signals`, which
+/// sees signals on the main thread only; elsewhere it is never true) and keeps the
+/// `KeyboardInterrupt` to raise once the call has stopped.
+struct Interrupt(std::sync::Mutex<Option<PyErr>>);
+
+impl Interrupt {
+    fn new() -> Self {
+        Interrupt(std::sync::Mutex::new(None))
+    }
+
+    /// Whether Ctrl-C was seen (now or before).
+    fn seen(&self) -> bool {
+        let mut kept = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if kept.is_none() {
+            if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                *kept = Some(e);
+            }
+        }
+        kept.is_some()
+    }
+
+    fn take(self) -> Option<PyErr> {
+        self.0.into_inner().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 /// Writes the sign-off report into `out_dir`; returns `report.json` as a dict.
@@ -657,9 +742,21 @@ fn report<'py>(
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let scenario = load_scenario(scenario, overrides)?;
-    let written = py
-        .allow_threads(|| hpea_report::write_report(&scenario, &out_dir, &|_| {}))
-        .map_err(report_error)?;
+    // Ctrl-C stops the report at its next section (issue 24, item 14: it ran to its end).
+    let interrupt = Interrupt::new();
+    let written = py.allow_threads(|| {
+        hpea_report::write_report_cancellable(
+            &scenario,
+            &out_dir,
+            hpea_report::ReportOptions::default(),
+            &|_| {},
+            &|| interrupt.seen(),
+        )
+    });
+    if let Some(e) = interrupt.take() {
+        return Err(e);
+    }
+    let written = written.map_err(report_error)?;
     py.check_signals()?;
     to_py(py, &written.report)
 }
@@ -685,8 +782,9 @@ fn check_trajectory<'py>(
     py: Python<'py>,
     scenario: Option<&Bound<'py, PyAny>>,
     trajectory: Option<PathBuf>,
-    threads: Option<usize>,
+    threads: Option<Whole<usize>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let threads = threads.map(|Whole(t)| t);
     use hpea_report::trajectory::{self as tr, ColumnValues};
     // None is the paper's scenario, which has no [robot]: the check's own message says so.
     let scenario = load_scenario(scenario, None)?;
@@ -794,8 +892,12 @@ impl PyRobot {
     /// (`{"finger_joint": 0.0}`, the command line's `--lock`).
     #[staticmethod]
     #[pyo3(signature = (path, locked=None))]
-    fn from_urdf(path: PathBuf, locked: Option<BTreeMap<String, f64>>) -> PyResult<Self> {
-        let locked: Vec<(String, f64)> = locked.unwrap_or_default().into_iter().collect();
+    fn from_urdf(path: PathBuf, locked: Option<BTreeMap<String, Real>>) -> PyResult<Self> {
+        let locked: Vec<(String, f64)> = locked
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(k, Real(v))| (k, v))
+            .collect();
         hpea_robot::Robot::load(&path, &locked)
             .map(|robot| PyRobot { robot })
             .map_err(robot_error)
@@ -826,7 +928,8 @@ impl PyRobot {
     }
 
     /// The joint-space mass matrix `M(q)` over the free joints (n x n numpy array).
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<Real>) -> PyResult<Bound<'py, PyAny>> {
+        let q = reals(q);
         let m = self.robot.mass_matrix(&q).map_err(robot_error)?;
         Ok(matrix(py, &m)?.into_any())
     }
@@ -841,14 +944,17 @@ impl PyRobot {
     fn reflected_mass<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
+        q: Vec<Real>,
         link: &str,
-        point: Vec<f64>,
-        direction: Vec<f64>,
-        payload_kg: Option<f64>,
+        point: Vec<Real>,
+        direction: Vec<Real>,
+        payload_kg: Option<Real>,
         payload_link: Option<String>,
-        payload_com: Option<Vec<f64>>,
+        payload_com: Option<Vec<Real>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let (q, point, direction) = (reals(q), reals(point), reals(direction));
+        let payload_kg = payload_kg.map(|Real(m)| m);
+        let payload_com = payload_com.map(reals);
         let point = vector3("point", &point)?;
         let direction = vector3("direction", &direction)?;
         let robot = match (payload_kg, payload_link, payload_com) {

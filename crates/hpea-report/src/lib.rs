@@ -111,6 +111,28 @@ pub fn write_report_with(
     options: ReportOptions,
     progress: &dyn Fn(&str),
 ) -> Result<Written, ReportError> {
+    write_report_cancellable(scenario, out_dir, options, progress, &|| false)
+}
+
+/// [`write_report_with`] that stops with [`ReportError::Cancelled`] at the next section
+/// (and between the trajectory check's contacts) once `cancel` returns true: Python's
+/// `hpea.report` passes Ctrl-C on this way, as `hpea.sweep` does between chunks (issue 24,
+/// item 14: the report ran to its end first). Nothing more is computed or written after
+/// the section at which it is seen; a section already written stays.
+pub fn write_report_cancellable(
+    scenario: &Scenario,
+    out_dir: &Path,
+    options: ReportOptions,
+    progress: &dyn Fn(&str),
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Result<Written, ReportError> {
+    let section = |what: &str| -> Result<(), ReportError> {
+        if cancel() {
+            return Err(ReportError::Cancelled);
+        }
+        progress(what);
+        Ok(())
+    };
     // Every input is checked before the first file is written: bad input writes nothing.
     scenario
         .validated_params()
@@ -126,12 +148,12 @@ pub fn write_report_with(
     // cell, the motion) are checked by running it.
     let cell_check = match &scenario.robot {
         Some(_) => {
-            progress("trajectory check of the [robot] in the cell");
-            Some(trajectory::run(scenario, None, &|| {})?)
+            section("trajectory check of the [robot] in the cell")?;
+            Some(trajectory::run_cancellable(scenario, None, &|| {}, cancel)?)
         }
         None => None,
     };
-    progress("impacts at the scenario's speed");
+    section("impacts at the scenario's speed")?;
     // Simulated before the directory is made: a run refused as bad input (a stop category
     // in the lumped model, say) writes nothing.
     let impacts = compute::impacts(scenario)?;
@@ -154,10 +176,10 @@ pub fn write_report_with(
     });
     svgs.push(inline_svg(impact_svg));
 
-    progress("verdict summary and largest permissible speeds");
+    section("verdict summary and largest permissible speeds")?;
     let summary = compute::summary(scenario, progress)?;
 
-    progress("design-space sweep");
+    section("design-space sweep")?;
     let (spec, sweep) = compute::sweep(scenario, out_dir)?;
     files.push(out_dir.join("results.csv"));
     let sweep_figs = plots::sweep_plots(&spec, out_dir, &hpea_impact::Lumped::default())?;
@@ -173,7 +195,7 @@ pub fn write_report_with(
 
     let mut tracking = Vec::new();
     if !scenario.report.tracking.is_empty() {
-        progress("closed-loop tracking");
+        section("closed-loop tracking")?;
         let rows = compute::tracking(scenario)?;
         for (kind, results) in &rows {
             let file = format!("tracking_{}.svg", kind.name());
@@ -251,7 +273,7 @@ pub fn write_report_with(
         trajectory_part = Some(trajectory::part(setup, result)?);
     }
 
-    progress("validation cases");
+    section("validation cases")?;
     let validation = compute::validation()?;
 
     // One rule for every verdict the report shows: the worst (`hpea_iso15066::worst`). The
@@ -314,7 +336,7 @@ pub fn write_report_with(
         trajectory: trajectory_part,
     };
 
-    progress("writing");
+    section("writing")?;
     let index = out_dir.join("index.html");
     std::fs::write(&index, html::render(&report, &svgs)).map_err(|e| io(&index, e))?;
     let json = out_dir.join("report.json");

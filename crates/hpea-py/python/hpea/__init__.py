@@ -17,8 +17,11 @@ defaults (the paper's scenario, Rouzbeh et al. 2019, Fig. 7) and the same result
   its mass matrix and ``reflected_mass(q, link, point, direction)``.
 
 Bad input raises :class:`ValueError` with the command line's message (field, value, allowed
-range); a simulation that went non-finite raises :class:`SimulationError`. Long calls release
-the GIL and run in parallel; Ctrl-C interrupts a sweep between chunks of points.
+range), and a bool given for a number raises :class:`TypeError` naming the argument (``True``
+is not 1 m/s); a simulation that went non-finite raises :class:`SimulationError`. Long calls
+release the GIL and run in parallel; Ctrl-C interrupts a sweep between chunks of points, a
+trajectory check between contacts, ``validate`` at the next case and ``report`` at the next
+section.
 """
 
 from ._hpea import (
