@@ -54,6 +54,7 @@ fn five_regions() -> SweepSpec {
                 constrained: true,
                 surface: hpea_sweep::ContactSurface::NotGiven,
                 cover_stiffness_n_per_m: None,
+                cover_thickness_m: None,
             })
             .collect(),
         payloads_kg: vec![0.0],

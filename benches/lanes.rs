@@ -80,6 +80,7 @@ fn sweep_spec() -> SweepSpec {
                     constrained: true,
                     surface: hpea_sweep::ContactSurface::NotGiven,
                     cover_stiffness_n_per_m: None,
+                    cover_thickness_m: None,
                 }
             })
             .collect(),

@@ -25,6 +25,7 @@ fn spec() -> SweepSpec {
                 constrained: true,
                 surface: hpea_sweep::ContactSurface::NotGiven,
                 cover_stiffness_n_per_m: None,
+                cover_thickness_m: None,
             })
             .collect(),
         payloads_kg: vec![0.0, 0.5, 1.0, 1.5],

@@ -8,7 +8,7 @@ use hpea_contact::{ContactSurface, PressureMeasure};
 use hpea_impact::{Actuator, ImpactParams, Lumped, Simulator};
 use hpea_iso15066::{BodyRegion, LimitSet, Outcome};
 use hpea_robot::{Robot, Trajectory};
-use hpea_sweep::{ContactPoint, SpeedSearch, SweepSpec};
+use hpea_sweep::SpeedSearch;
 
 /// One revolute joint about z, a 0.7 m link along +x with I = 0.068 kg m^2 about the axis
 /// (Table 2) and no actuator inertia of its own (the impact model adds it).

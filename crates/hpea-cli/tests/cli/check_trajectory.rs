@@ -701,7 +701,10 @@ fn a_free_chest_where_the_hand_is_is_judged_with_the_drive_on() {
         let verdict = r[col("verdict")].as_str();
         let peak = f(r, "peak_force_n");
         if let (Some(p), Some(two)) = (peak, f(r, "two_body_force_n")) {
-            assert!(p >= two * (1.0 - 1e-6), "drive on {p} below the closed form {two}");
+            assert!(
+                p >= two * (1.0 - 1e-6),
+                "drive on {p} below the closed form {two}"
+            );
         }
         if peak.is_some_and(|p| p > 280.0) {
             assert_ne!(verdict, "PASS", "{r:?}");
@@ -718,5 +721,8 @@ fn a_free_chest_where_the_hand_is_is_judged_with_the_drive_on() {
         }
     }
     assert!(seen_356, "no t = 3.56 s wrist_3_link row on the chest");
-    assert!(wrist_1 >= 1, "no wrist_1_link rows at 3.64-3.70 s on the chest");
+    assert!(
+        wrist_1 >= 1,
+        "no wrist_1_link rows at 3.64-3.70 s on the chest"
+    );
 }
