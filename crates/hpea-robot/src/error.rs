@@ -32,7 +32,16 @@ pub enum RobotError {
         /// Its type as written.
         joint_type: String,
     },
-    /// A movable joint whose axis has zero (or non-finite) length.
+    /// A link's collision (or visual, where it is used as collision) element is unusable:
+    /// a size that is not a finite number above 0, a non-finite origin.
+    #[error("link `{link}`: {message}")]
+    Geometry {
+        /// The link.
+        link: String,
+        /// The element, the field, its value and the allowed range.
+        message: String,
+    },
+    /// A movable joint whose axis has zero length.
     #[error("joint `{joint}` has an axis of zero length (axis xyz = {axis})")]
     ZeroAxis {
         /// The joint.

@@ -259,7 +259,54 @@ pub enum Shape {
     },
 }
 
-/// One collision element of a link.
+impl Shape {
+    /// Checks that every dimension of the shape is a finite number above 0 (sizes and radii
+    /// in m, a mesh's scale per axis): a zero, negative or non-finite size describes no solid,
+    /// and parry3d, which builds the cast shapes, panics on some of them (a negative cylinder
+    /// radius) and silently builds others (a negative box side smaller than the cover) as
+    /// shapes that are not the link. `link` and `element` (`collision`, `visual`) name it in
+    /// the message, e.g. "link `forearm_link`: collision cylinder radius = -0.045: must be a
+    /// finite number > 0 m".
+    pub fn validate(&self, link: &str, element: &str) -> Result<(), RobotError> {
+        let xyz = ["x", "y", "z"];
+        let mut fields: Vec<(String, f64, &str)> = Vec::new();
+        match self {
+            Shape::Box { size_m } => {
+                for (k, &x) in size_m.iter().enumerate() {
+                    fields.push((format!("box size {}", xyz[k]), x, " m"));
+                }
+            }
+            Shape::Cylinder { radius_m, length_m } => {
+                fields.push(("cylinder radius".into(), *radius_m, " m"));
+                fields.push(("cylinder length".into(), *length_m, " m"));
+            }
+            Shape::Capsule { radius_m, length_m } => {
+                fields.push(("capsule radius".into(), *radius_m, " m"));
+                fields.push(("capsule length".into(), *length_m, " m"));
+            }
+            Shape::Sphere { radius_m } => fields.push(("sphere radius".into(), *radius_m, " m")),
+            Shape::Mesh { filename, scale } => {
+                for (k, &x) in scale.iter().enumerate() {
+                    fields.push((format!("mesh `{filename}` scale {}", xyz[k]), x, ""));
+                }
+            }
+        }
+        for (field, value, unit) in fields {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(RobotError::Geometry {
+                    link: link.to_string(),
+                    message: format!(
+                        "{element} {field} = {}: must be a finite number > 0{unit}",
+                        hpea_fmt::short(value)
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One collision (or visual) element of a link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Collision {
     /// Pose of the shape in the link frame.
@@ -275,8 +322,11 @@ pub struct Link {
     pub name: String,
     /// Mass properties in the link frame (zero for a link without an inertial).
     pub mass: MassProperties,
-    /// Collision elements.
+    /// Collision elements (every dimension checked by [`Shape::validate`]).
     pub collision: Vec<Collision>,
+    /// Visual elements, as written and not checked: they are geometry only where
+    /// [`Robot::with_collision_from_visual`] makes them so (which checks them then).
+    pub visual: Vec<Collision>,
     /// The joint whose child this link is (`None` for the root).
     pub parent_joint: Option<usize>,
 }
@@ -336,6 +386,43 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 
 fn all_finite(p: &urdf_rs::Pose) -> bool {
     p.xyz.0.iter().chain(p.rpy.0.iter()).all(|x| x.is_finite())
+}
+
+fn three(v: &[f64; 3]) -> String {
+    v.iter()
+        .map(|&x| hpea_fmt::short(x))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The first non-finite part of an `<origin>`, as "origin xyz = NaN 0 0" (None: finite).
+fn non_finite_origin(p: &urdf_rs::Pose) -> Option<String> {
+    for (name, v) in [("xyz", &p.xyz.0), ("rpy", &p.rpy.0)] {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Some(format!("origin {name} = {}", three(v)));
+        }
+    }
+    None
+}
+
+/// The shapes of `<collision>` or `<visual>` elements as this crate holds them.
+fn shape_of(g: &urdf_rs::Geometry) -> Shape {
+    match g {
+        urdf_rs::Geometry::Box { size } => Shape::Box { size_m: size.0 },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius_m: *radius,
+            length_m: *length,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius_m: *radius,
+            length_m: *length,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius_m: *radius },
+        urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
+            filename: filename.clone(),
+            scale: scale.map(|s| s.0).unwrap_or([1.0; 3]),
+        },
+    }
 }
 
 /// The `type` of every `<joint ...>` tag, found by a plain scan of the text, so that a type
@@ -413,9 +500,12 @@ impl Robot {
     /// and full tensor; mimic joints follow their leader; the free joints (movable, not
     /// locked, not mimic) are `q` in file order. A link without an inertial is massless: on
     /// a fixed joint (`tool0`, `flange`) silently, on a movable one with a warning naming
-    /// it. Rejected, naming the link or joint: an unsupported joint type, a zero axis, a
-    /// non-physical inertial, a loop or a link with two parents, a free joint that moves no
-    /// mass or inertia, a mimic of an unknown joint, a lock of a joint that is not movable.
+    /// it. Rejected, naming the link or joint: a URDF without links, an unsupported joint
+    /// type, a zero or non-finite axis, a non-finite joint origin or limit (or a negative
+    /// velocity or effort limit), a collision size that is not a finite number above 0
+    /// ([`Shape::validate`]), a non-physical inertial, a loop or a link with two parents, a
+    /// free joint that moves no mass or inertia, a mimic of an unknown joint, a lock of a
+    /// joint that is not movable.
     pub fn from_urdf_str(text: &str, locked: &[(String, f64)]) -> Result<Robot, RobotError> {
         for (joint, t) in scan_joint_types(text) {
             if !KNOWN_TYPES.contains(&t.as_str()) {
@@ -433,6 +523,14 @@ impl Robot {
 
     /// Loads an already parsed [`urdf_rs::Robot`]; see [`Robot::from_urdf_str`].
     pub fn from_urdf(urdf: &urdf_rs::Robot, locked: &[(String, f64)]) -> Result<Robot, RobotError> {
+        if urdf.links.is_empty() {
+            return Err(RobotError::NotATree {
+                message: format!(
+                    "robot `{}` has no links (a URDF needs at least one <link>)",
+                    urdf.name
+                ),
+            });
+        }
         let mut links = Vec::with_capacity(urdf.links.len());
         for l in &urdf.links {
             if links.iter().any(|k: &Link| k.name == l.name) {
@@ -463,31 +561,32 @@ impl Robot {
             mass.validate(&l.name)?;
             let mut collision = Vec::new();
             for c in &l.collision {
-                let shape = match &c.geometry {
-                    urdf_rs::Geometry::Box { size } => Shape::Box { size_m: size.0 },
-                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                        radius_m: *radius,
-                        length_m: *length,
-                    },
-                    urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                        radius_m: *radius,
-                        length_m: *length,
-                    },
-                    urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius_m: *radius },
-                    urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
-                        filename: filename.clone(),
-                        scale: scale.map(|s| s.0).unwrap_or([1.0; 3]),
-                    },
-                };
+                if let Some(what) = non_finite_origin(&c.origin) {
+                    return Err(RobotError::Geometry {
+                        link: l.name.clone(),
+                        message: format!("collision {what}: must be finite numbers"),
+                    });
+                }
+                let shape = shape_of(&c.geometry);
+                shape.validate(&l.name, "collision")?;
                 collision.push(Collision {
                     origin: pose(&c.origin),
                     shape,
                 });
             }
+            let visual = l
+                .visual
+                .iter()
+                .map(|v| Collision {
+                    origin: pose(&v.origin),
+                    shape: shape_of(&v.geometry),
+                })
+                .collect();
             links.push(Link {
                 name: l.name.clone(),
                 mass,
                 collision,
+                visual,
                 parent_joint: None,
             });
         }
@@ -521,15 +620,24 @@ impl Robot {
             };
             let parent = link_index(&j.name, &j.parent.link, &links)?;
             let child = link_index(&j.name, &j.child.link, &links)?;
-            if !all_finite(&j.origin) {
+            if let Some(what) = non_finite_origin(&j.origin) {
                 return Err(RobotError::Joint {
                     joint: j.name.clone(),
-                    message: "a non-finite origin".into(),
+                    message: format!("{what}: must be finite numbers (m, rad)"),
                 });
             }
             let a = Vector3::from(j.axis.xyz.0);
             let axis = if kind.is_movable() {
-                if !(a.iter().all(|x| x.is_finite()) && a.norm() > 1e-12) {
+                if a.iter().any(|x| !x.is_finite()) {
+                    return Err(RobotError::Joint {
+                        joint: j.name.clone(),
+                        message: format!(
+                            "axis xyz = {}: not finite (give three finite numbers, not all zero)",
+                            three(&j.axis.xyz.0)
+                        ),
+                    });
+                }
+                if a.norm() <= 1e-12 {
                     return Err(RobotError::ZeroAxis {
                         joint: j.name.clone(),
                         axis: format!("{} {} {}", a.x, a.y, a.z),
@@ -539,6 +647,33 @@ impl Robot {
             } else {
                 Vector3::x_axis()
             };
+            if kind.is_movable() {
+                // The URDF states `effort` and `velocity` for every movable joint (0 when
+                // absent, urdf-rs's default); a negative or non-finite one is no limit.
+                let unit = kind.unit();
+                for (name, value, unit) in [
+                    (
+                        "effort",
+                        j.limit.effort,
+                        if unit == "m" { "N" } else { "N m" },
+                    ),
+                    (
+                        "velocity",
+                        j.limit.velocity,
+                        if unit == "m" { "m/s" } else { "rad/s" },
+                    ),
+                ] {
+                    if !(value.is_finite() && value >= 0.0) {
+                        return Err(RobotError::Joint {
+                            joint: j.name.clone(),
+                            message: format!(
+                                "limit {name} = {}: must be a finite number >= 0 {unit}",
+                                hpea_fmt::short(value)
+                            ),
+                        });
+                    }
+                }
+            }
             let limits = match kind {
                 JointKind::Fixed => None,
                 JointKind::Continuous => Some(JointLimits {
@@ -549,7 +684,20 @@ impl Robot {
                 }),
                 _ => {
                     let (lo, hi) = (j.limit.lower, j.limit.upper);
-                    if lo.is_nan() || hi.is_nan() || lo > hi {
+                    for (name, value) in [("lower", lo), ("upper", hi)] {
+                        if !value.is_finite() {
+                            return Err(RobotError::Joint {
+                                joint: j.name.clone(),
+                                message: format!(
+                                    "limit {name} = {}: must be a finite number, {} (a {} joint needs both limits)",
+                                    hpea_fmt::short(value),
+                                    kind.unit(),
+                                    kind.name()
+                                ),
+                            });
+                        }
+                    }
+                    if lo > hi {
                         return Err(RobotError::Joint {
                             joint: j.name.clone(),
                             message: format!(
@@ -865,6 +1013,40 @@ impl Robot {
         let mut out = self.clone();
         out.joints[j].armature = value;
         Ok(out)
+    }
+
+    /// The robot with the visual geometry taken as collision geometry where a link has
+    /// visual elements and no collision element, and the names of those links (URDF order).
+    ///
+    /// Published URDFs often carry only visual meshes; the trajectory check needs collision
+    /// geometry and refuses a robot without it. A link's visual meshes are then cast as their
+    /// convex hulls (as collision meshes are), primitives as they are: an envelope of what is
+    /// drawn, which is what a person can touch. It is an opt-in (`[robot]
+    /// collision_from_visual`), since a visual element may be a simplified or a decorative
+    /// one. Each element used is checked as a collision element is ([`Shape::validate`], a
+    /// finite origin); links with collision elements keep them.
+    pub fn with_collision_from_visual(&self) -> Result<(Robot, Vec<String>), RobotError> {
+        let mut out = self.clone();
+        let mut used = Vec::new();
+        for link in &mut out.links {
+            if !link.collision.is_empty() || link.visual.is_empty() {
+                continue;
+            }
+            for v in &link.visual {
+                let finite = v.origin.translation.vector.iter().all(|x| x.is_finite())
+                    && v.origin.rotation.coords.iter().all(|x| x.is_finite());
+                if !finite {
+                    return Err(RobotError::Geometry {
+                        link: link.name.clone(),
+                        message: "visual origin: must be finite numbers".into(),
+                    });
+                }
+                v.shape.validate(&link.name, "visual")?;
+            }
+            link.collision = link.visual.clone();
+            used.push(link.name.clone());
+        }
+        Ok((out, used))
     }
 
     /// The collision geometry of every link with its meshes resolved by `locator`: an error

@@ -27,12 +27,18 @@ fn bad(field: String, value: impl hpea_fmt::Shown, allowed: impl Into<String>) -
     hpea_fmt::InvalidParameter::new(field, value, allowed).into()
 }
 
+/// The relative allowance on a joint's velocity limit for the rounding of `dq / dt`: a motion
+/// timed at exactly the limit (e.g. `[robot.motion]` at the limit's speed) computes its
+/// segment speeds to within a few ulps of it, never 1e-9 above.
+const SPEED_ROUNDING: f64 = 1e-9;
+
 impl Trajectory {
     /// Parses the CSV text of a trajectory for `robot`: a header `time_s` followed by the
     /// names of the robot's free joints (each exactly once, in any order; the columns are
     /// reordered to the URDF's order), then one row per sample. At least two samples, times
-    /// finite and strictly increasing, every position finite and within its joint's limits.
-    /// `file` names the source in the messages.
+    /// finite and strictly increasing, every position finite and within its joint's limits,
+    /// every joint speed between samples within its URDF velocity limit
+    /// ([`Trajectory::check_joint_speeds`]). `file` names the source in the messages.
     pub fn from_csv_str(text: &str, robot: &Robot, file: &str) -> Result<Trajectory, RobotError> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
@@ -86,8 +92,10 @@ impl Trajectory {
         let mut time_s = Vec::new();
         let mut q = Vec::new();
         let mut segment = Vec::new();
+        let mut rows = Vec::new();
         for (r, record) in reader.records().enumerate() {
             let row = r + 2; // the header is line 1
+            rows.push(row);
             let record = record
                 .map_err(|e| bad(format!("{file}: row {row}"), e.to_string(), "a CSV row"))?;
             if record.len() != header.len() {
@@ -157,13 +165,65 @@ impl Trajectory {
                 "at least two samples (a motion)",
             ));
         }
-        Ok(Trajectory { time_s, q, segment })
+        let out = Trajectory { time_s, q, segment };
+        out.check_joint_speeds(robot, &|k| format!("{file}: row {}", rows[k]))?;
+        Ok(out)
+    }
+
+    /// Checks the joint speed of every segment against the joint's URDF velocity limit
+    /// (`<limit velocity>`, where the URDF gives one above 0) and that it is finite: a motion
+    /// faster than the robot can move is not the robot's motion, and the check would assess
+    /// impacts at speeds it never reaches (and sweep huge angles within the reach horizon).
+    /// The error names the sample that ends the segment (`row_of(k)` for sample `k`, its
+    /// index and time), the joint, its speed and the limit.
+    pub fn check_joint_speeds(
+        &self,
+        robot: &Robot,
+        row_of: &dyn Fn(usize) -> String,
+    ) -> Result<(), RobotError> {
+        let free: Vec<&crate::model::Joint> = robot.free_joints().collect();
+        for k in 0..self.segments() {
+            let qd = self.segment_velocity(k);
+            for (joint, &v) in free.iter().zip(&qd) {
+                let unit = joint.kind.unit();
+                let limit = joint
+                    .limits
+                    .map(|l| l.velocity)
+                    .filter(|&l| l > 0.0 && l.is_finite());
+                let over = limit.is_some_and(|l| v.abs() > l * (1.0 + SPEED_ROUNDING));
+                if !v.is_finite() || over {
+                    let allowed = match limit {
+                        Some(l) => format!(
+                            "at most {} {unit}/s, the URDF velocity limit of joint `{}`",
+                            hpea_fmt::short(l),
+                            joint.name
+                        ),
+                        None => "a finite speed".to_string(),
+                    };
+                    return Err(bad(
+                        format!(
+                            "{} (sample {}, t = {} s), speed of {} since the previous sample (t = {} s)",
+                            row_of(k + 1),
+                            k + 1,
+                            hpea_fmt::short(self.time_s[k + 1]),
+                            joint.name,
+                            hpea_fmt::short(self.time_s[k])
+                        ),
+                        format!("{} {unit}/s", hpea_fmt::rounded(v.abs())),
+                        allowed,
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// A motion through `waypoints` (free-joint configurations, in URDF order): linear in
     /// joint space from each to the next, every joint at most `joint_speed` (rad/s, m/s for
     /// a prismatic joint), the slowest joint of a leg setting its time (no blending), sampled
     /// every `sample_period_s` and at every waypoint. Leg `k` is segment `leg-k` (from 1).
+    /// A `joint_speed` above a moving joint's URDF velocity limit is refused
+    /// ([`Trajectory::check_joint_speeds`]).
     pub fn from_waypoints(
         robot: &Robot,
         waypoints: &[Vec<f64>],
@@ -225,6 +285,7 @@ impl Trajectory {
             }
             t0 += duration;
         }
+        out.check_joint_speeds(robot, &|_| "robot.motion".to_string())?;
         Ok(out)
     }
 

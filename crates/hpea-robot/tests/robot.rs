@@ -509,3 +509,162 @@ proptest! {
         prop_assert!(c >= a * (1.0 - 1e-12), "{} < {}", c, a);
     }
 }
+
+/// A one-link robot whose link carries `geometry` as its collision element.
+fn with_collision(geometry: &str) -> String {
+    robot(&format!(
+        "<link name=\"base\"/><link name=\"forearm_link\">{}<collision><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry>{geometry}</geometry></collision></link>{}",
+        inertial(1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        joint("j", "revolute", "base", "forearm_link", "0 0 0", "0 0 1")
+    ))
+}
+
+/// Every collision dimension is a finite number above 0, checked when the URDF is loaded:
+/// the error names the link, the shape's field and its value (issue 24 item 3: a negative
+/// cylinder radius panicked in parry3d, a negative box side below the cover was accepted).
+#[test]
+fn collision_sizes_must_be_finite_and_positive() {
+    let cases = [
+        (
+            r#"<cylinder radius="-0.045" length="0.12"/>"#,
+            "collision cylinder radius = -0.045: must be a finite number > 0 m",
+        ),
+        (
+            r#"<cylinder radius="0.045" length="-0.12"/>"#,
+            "collision cylinder length = -0.12",
+        ),
+        (
+            r#"<box size="-0.005 0.1 0.1"/>"#,
+            "collision box size x = -0.005",
+        ),
+        (r#"<box size="0.1 0 0.1"/>"#, "collision box size y = 0"),
+        (
+            r#"<sphere radius="-0.005"/>"#,
+            "collision sphere radius = -0.005",
+        ),
+        (r#"<sphere radius="NaN"/>"#, "collision sphere radius = NaN"),
+        (
+            r#"<capsule radius="0.02" length="inf"/>"#,
+            "collision capsule length = inf",
+        ),
+        (
+            r#"<mesh filename="m.stl" scale="1 -1 1"/>"#,
+            "collision mesh `m.stl` scale y = -1",
+        ),
+    ];
+    for (geometry, needle) in cases {
+        let text = with_collision(geometry);
+        assert!(text.contains(geometry));
+        let e = err_of(&text);
+        assert!(
+            e.contains("link `forearm_link`") && e.contains(needle),
+            "{geometry}: `{needle}` not in: {e}"
+        );
+    }
+    let bad_origin = with_collision(r#"<sphere radius="0.1"/>"#).replace(
+        r#"<origin xyz="0 0 0" rpy="0 0 0"/><geometry>"#,
+        r#"<origin xyz="0 NaN 0" rpy="0 0 0"/><geometry>"#,
+    );
+    let e = err_of(&bad_origin);
+    assert!(
+        e.contains("`forearm_link`") && e.contains("collision origin xyz = 0 NaN 0"),
+        "{e}"
+    );
+    // The same shapes with positive sizes load.
+    for geometry in [
+        r#"<cylinder radius="0.045" length="0.12"/>"#,
+        r#"<box size="0.005 0.1 0.1"/>"#,
+        r#"<sphere radius="0.005"/>"#,
+    ] {
+        Robot::from_urdf_str(&with_collision(geometry), &[]).unwrap();
+    }
+}
+
+/// A URDF without links says so (not "a loop"); a non-finite joint axis is "not finite"
+/// (not "zero length"); non-finite origins and limits name the field (issue 24 item 12).
+#[test]
+fn empty_robots_and_non_finite_joints_say_what_is_wrong() {
+    let e = err_of(r#"<robot name="nothing"></robot>"#);
+    assert!(e.contains("no links"), "{e}");
+    assert!(!e.contains("loop"), "{e}");
+    let arm = link(
+        "arm",
+        &inertial(1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+    );
+    let with_joint = |j: String| robot(&format!("<link name=\"base\"/>{arm}{j}"));
+    let nan_axis = with_joint(joint("j0", "revolute", "base", "arm", "0 0 0", "NaN 0 1"));
+    let e = err_of(&nan_axis);
+    assert!(
+        e.contains("`j0`") && e.contains("axis xyz = NaN 0 1") && e.contains("not finite"),
+        "{e}"
+    );
+    assert!(!e.contains("zero length"), "{e}");
+    let nan_origin = with_joint(joint("j0", "revolute", "base", "arm", "0 inf 0", "0 0 1"));
+    let e = err_of(&nan_origin);
+    assert!(
+        e.contains("`j0`") && e.contains("origin xyz = 0 inf 0"),
+        "{e}"
+    );
+    let base = joint("j0", "revolute", "base", "arm", "0 0 0", "0 0 1");
+    for (from, to, needle) in [
+        (r#"rpy="0 0 0""#, r#"rpy="0 NaN 0""#, "origin rpy = 0 NaN 0"),
+        (r#"lower="-3""#, r#"lower="NaN""#, "limit lower = NaN"),
+        (r#"upper="3""#, r#"upper="inf""#, "limit upper = inf"),
+        (
+            r#"velocity="1""#,
+            r#"velocity="NaN""#,
+            "limit velocity = NaN",
+        ),
+        (r#"velocity="1""#, r#"velocity="-1""#, "limit velocity = -1"),
+        (r#"effort="1""#, r#"effort="inf""#, "limit effort = inf"),
+    ] {
+        let j = base.replace(from, to);
+        assert_ne!(j, base, "{from}");
+        let e = err_of(&with_joint(j));
+        assert!(
+            e.contains("`j0`") && e.contains(needle),
+            "`{needle}` not in: {e}"
+        );
+    }
+}
+
+/// Visual geometry becomes collision geometry only on request, only where a link has no
+/// collision element, and is checked as collision geometry is.
+#[test]
+fn collision_from_visual_fills_only_links_without_collision() {
+    let visual =
+        |g: &str| format!("<visual><origin xyz=\"0 0 0.1\"/><geometry>{g}</geometry></visual>");
+    let text = robot(&format!(
+        "<link name=\"base\">{}</link><link name=\"arm\">{}{}<collision><geometry><sphere radius=\"0.05\"/></geometry></collision></link><link name=\"hand\">{}{}</link>{}{}",
+        visual(r#"<box size="0.2 0.2 0.1"/>"#),
+        inertial(1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        visual(r#"<cylinder radius="0.04" length="0.3"/>"#),
+        inertial(1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        visual(r#"<mesh filename="hand.stl" scale="0.001 0.001 0.001"/>"#),
+        joint("j1", "revolute", "base", "arm", "0 0 0", "0 0 1"),
+        joint("j2", "revolute", "arm", "hand", "0 0 0.3", "0 1 0"),
+    ));
+    let r = Robot::from_urdf_str(&text, &[]).unwrap();
+    assert!(r.links[0].collision.is_empty() && r.links[2].collision.is_empty());
+    let (v, used) = r.with_collision_from_visual().unwrap();
+    assert_eq!(used, vec!["base".to_string(), "hand".to_string()]);
+    assert_eq!(v.links[0].collision, r.links[0].visual);
+    assert_eq!(
+        v.links[1].collision, r.links[1].collision,
+        "its own collision kept"
+    );
+    assert!(matches!(
+        v.links[2].collision[0].shape,
+        hpea_robot::Shape::Mesh { .. }
+    ));
+    let bad = text.replace(
+        r#"<box size="0.2 0.2 0.1"/>"#,
+        r#"<box size="0.2 -0.2 0.1"/>"#,
+    );
+    let r = Robot::from_urdf_str(&bad, &[]).expect("an unused visual is not checked");
+    let e = r.with_collision_from_visual().unwrap_err().to_string();
+    assert!(
+        e.contains("link `base`") && e.contains("visual box size y = -0.2"),
+        "{e}"
+    );
+}

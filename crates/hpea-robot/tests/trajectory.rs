@@ -72,3 +72,39 @@ fn bad_trajectories_name_the_row_and_column() {
         }
     }
 }
+
+/// A motion faster than the URDF's velocity limit (3.14 rad/s for every UR5e joint) is
+/// refused, naming the row, the sample and its time, the joint, its speed and the limit
+/// (issue 24 item 4: a 3 rad jump in 0.02 s was accepted); at the limit it is accepted.
+#[test]
+fn joint_speeds_above_the_urdf_velocity_limit_are_refused() {
+    let r = Robot::from_urdf_str(UR5E, &[]).unwrap();
+    let limit = r.free_joints().nth(3).unwrap().limits.unwrap().velocity;
+    assert!((limit - std::f64::consts::PI).abs() < 1e-12);
+    let jump = format!("{HEADER}\n0,0,0,0,0,0,0\n0.5,0,0,0,0,0,0\n0.52,0,0,0,-3,0,0\n");
+    let e = Trajectory::from_csv_str(&jump, &r, "m.csv")
+        .unwrap_err()
+        .to_string();
+    for n in [
+        "m.csv: row 4",
+        "sample 2, t = 0.52 s",
+        "wrist_1_joint",
+        "150",
+        "rad/s",
+        "3.14159",
+    ] {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+    // The same jump over 1 s (3 rad/s) is within the limit; at exactly the limit too.
+    let slow = jump.replace("0.52,", "1.5,");
+    Trajectory::from_csv_str(&slow, &r, "m.csv").unwrap();
+    let waypoints = vec![vec![0.0; 6], vec![0.0, 0.0, 0.0, -3.0, 0.0, 0.0]];
+    Trajectory::from_waypoints(&r, &waypoints, limit, 0.01).unwrap();
+    let e = Trajectory::from_waypoints(&r, &waypoints, limit * 1.01, 0.01)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("robot.motion") && e.contains("wrist_1_joint"),
+        "{e}"
+    );
+}
