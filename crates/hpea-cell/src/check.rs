@@ -326,6 +326,28 @@ impl Check<'_> {
         let touches = self.cell.touches(&config, horizon)?;
         let mut out = Vec::new();
         for t in touches {
+            if let Some(reason) = t.unresolved {
+                // The cast could not follow the motion (`geometry::MAX_CAST_STEPS`): a
+                // contact without numbers, whose rows are ERROR with the reason.
+                let nan = [f64::NAN; 3];
+                out.push(Contact {
+                    sample: k,
+                    link: t.link,
+                    region: t.region,
+                    time_to_contact_s: f64::NAN,
+                    point_link_m: nan,
+                    point_base_m: nan,
+                    normal: nan,
+                    touch_base_m: nan,
+                    approach_speed_m_per_s: f64::NAN,
+                    reflected_mass_kg: Err(reason),
+                    lever_arm_m: f64::NAN,
+                    driving_joint: String::new(),
+                    driving_problem: None,
+                    penetrating: false,
+                });
+                continue;
+            }
             let x = (config.link_pose(t.link) * hpea_robot::Point3::from(t.point_link_m)).coords;
             let v = config.velocity_at(t.link, &x).dot(&t.normal);
             // A part inside a region at the sample (the programmed pose penetrates the

@@ -23,6 +23,9 @@
 //! `hpea-scene`; while the part is farther from the region than it can move in a step, the
 //! time is advanced by the gap over its largest point speed instead (conservative
 //! advancement: it cannot touch sooner). A part that already overlaps a region at the sample touches it at time 0.
+//! A motion that needs more than [`MAX_CAST_STEPS`] such steps within the horizon is not
+//! cast (parry's nonlinear cast has no iteration budget, and coarser steps can make it loop
+//! for minutes): that touch is unresolved, an ERROR row in the check.
 //! The touch's point is carried into the link frame, its normal (from the robot into the
 //! region) back to the link's attitude at the sample: the contact is evaluated at the
 //! sample's configuration and speed.
@@ -45,6 +48,20 @@ const MAX_STEP_RAD: f64 = 0.05;
 const GEOMETRY_GAP_M: f64 = 1e-7;
 /// Distance at which a non-converged cast still counts as a touch, m.
 const GRAZE_M: f64 = 1e-9;
+
+/// The most cast steps one part may take against one region within the reach horizon.
+///
+/// parry3d's nonlinear shape cast (`cast_shapes_nonlinear`, parry3d-f64 0.31) has no
+/// iteration budget of its own: its conservative advancement loops until the time of impact
+/// stops moving by more than `10 f64::EPSILON`, and over a step in which the part turns
+/// several radians it can loop for minutes (issue 24 item 4: the shipped motion retimed
+/// 10^5 times faster ran over 60 s in it, printing nothing). So the motion each cast sees is
+/// bounded instead: each step turns the part at most [`MAX_STEP_RAD`] and moves no point of
+/// it more than half its (or the region's) smallest feature, and a part whose motion over
+/// the horizon would need more than this many such steps is not cast at all: its touch is
+/// unresolved ([`Touch::unresolved`]), which the check makes an ERROR row naming the
+/// reason, never a miss and never a hang. The UR5e cell's fastest part needs a few hundred.
+pub const MAX_CAST_STEPS: usize = 10_000;
 
 /// One castable piece of a link.
 #[derive(Clone)]
@@ -99,6 +116,21 @@ pub struct Touch {
     pub normal: Vector3<f64>,
     /// Where the touch happens: the contact point in the base frame at the time of impact.
     pub touch_base_m: Vector3<f64>,
+    /// Why the cast could not tell whether and where the link touches the region (its
+    /// motion needs more than [`MAX_CAST_STEPS`] steps); then the time, the point and the
+    /// normal are NaN. A link with any unresolved part is unresolved for that region.
+    pub unresolved: Option<String>,
+}
+
+/// What the cast of one part against one region found.
+enum Cast {
+    /// No touch within the horizon.
+    Miss,
+    /// The time, point (world, at that time) and normal (world, at that time) of the first
+    /// touch.
+    Hit(f64, Vector3<f64>, Vector3<f64>),
+    /// The cast cannot follow the motion: why.
+    Unresolved(String),
 }
 
 fn to_pose(iso: &Isometry3<f64>) -> Pose {
@@ -183,6 +215,9 @@ impl Cell {
             })?;
             let t = cover.thickness_m;
             for c in &link.collision {
+                // Every size checked before parry builds a shape: it panics on some bad
+                // ones (a negative cylinder radius) and builds others silently.
+                c.shape.validate(&link.name, "collision")?;
                 let (shape, extra, reach, feature) = match &c.shape {
                     Shape::Box { size_m } => {
                         let h = [size_m[0] / 2.0, size_m[1] / 2.0, size_m[2] / 2.0];
@@ -341,10 +376,32 @@ impl Cell {
                 if gap > speed * horizon_s + 1e-9 {
                     continue;
                 }
-                let Some(t) = first_touch(part, region, &pose, v, w, speed, horizon_s)? else {
-                    continue;
-                };
-                let (time_s, point_w, normal_w) = t;
+                let (time_s, point_w, normal_w) =
+                    match first_touch(part, region, &pose, v, w, speed, horizon_s)? {
+                        Cast::Miss => continue,
+                        Cast::Hit(t, p, n) => (t, p, n),
+                        Cast::Unresolved(reason) => {
+                            let nan = Vector3::repeat(f64::NAN);
+                            let touch = Touch {
+                                link: part.link,
+                                region: ri,
+                                time_s: f64::NAN,
+                                point_link_m: nan,
+                                normal: nan,
+                                touch_base_m: nan,
+                                unresolved: Some(reason),
+                            };
+                            match out
+                                .iter_mut()
+                                .find(|o| o.link == part.link && o.region == ri)
+                            {
+                                Some(o) if o.unresolved.is_none() => *o = touch,
+                                Some(_) => {}
+                                None => out.push(touch),
+                            }
+                            continue;
+                        }
+                    };
                 // The link's pose at the touch, then back to the sample.
                 let moved = motion(&pose, v, w).position_at_time(time_s);
                 let link_then = pose_to_iso(&moved) * part.local.inverse();
@@ -360,12 +417,13 @@ impl Cell {
                     point_link_m: point_link,
                     normal,
                     touch_base_m: point_w,
+                    unresolved: None,
                 };
                 match out
                     .iter_mut()
                     .find(|o| o.link == part.link && o.region == ri)
                 {
-                    Some(o) if touch.time_s < o.time_s => *o = touch,
+                    Some(o) if o.unresolved.is_none() && touch.time_s < o.time_s => *o = touch,
                     Some(_) => {}
                     None => out.push(touch),
                 }
@@ -413,8 +471,8 @@ fn unsupported(part: &Part, region: &Region) -> CellError {
     }
 }
 
-/// The time, point (world, at that time) and normal (world, at that time) of the first touch.
-#[allow(clippy::type_complexity)]
+/// The first touch of `part` with `region` within the horizon (module docs), or why the
+/// cast cannot follow the motion ([`MAX_CAST_STEPS`]).
 fn first_touch(
     part: &Part,
     region: &Region,
@@ -423,7 +481,7 @@ fn first_touch(
     w: Vector3<f64>,
     speed: f64,
     horizon_s: f64,
-) -> Result<Option<(f64, Vector3<f64>, Vector3<f64>)>, CellError> {
+) -> Result<Cast, CellError> {
     let m = motion(pose, v, w);
     let fixed = NonlinearRigidMotion::constant_position(region.pose);
     let at = |t: f64| m.position_at_time(t);
@@ -437,7 +495,7 @@ fn first_touch(
         .map(|i| i.intersecting)
         .map_err(|_| unsupported(part, region))
     };
-    let touch_at = |t: f64| -> Result<Option<(f64, Vector3<f64>, Vector3<f64>)>, CellError> {
+    let touch_at = |t: f64| -> Result<Cast, CellError> {
         let back = if speed > 0.0 {
             (GEOMETRY_GAP_M / speed).min(t)
         } else {
@@ -451,20 +509,31 @@ fn first_touch(
             1.0,
         )
         .map_err(|_| unsupported(part, region))?;
-        Ok(c.map(|c| (t, v3(c.point1), v3(c.normal1))))
+        Ok(c.map_or(Cast::Miss, |c| Cast::Hit(t, v3(c.point1), v3(c.normal1))))
     };
     if intersecting(0.0)? {
         return touch_at(0.0);
     }
     if speed <= 0.0 || horizon_s <= 0.0 {
-        return Ok(None);
+        return Ok(Cast::Miss);
     }
     let feature = part.min_feature_m.min(region.min_feature_m);
     let mut step = 0.5 * feature / speed;
     if w.norm() > 0.0 {
         step = step.min(MAX_STEP_RAD / w.norm());
     }
-    let step = step.max(horizon_s * 1e-4);
+    // The cast's work budget: a motion that needs more steps than this is not cast (a
+    // coarser step would let parry's cast loop, or tunnel through the region).
+    let budget = MAX_CAST_STEPS as f64;
+    if step.is_nan() || step * budget < horizon_s {
+        return Ok(Cast::Unresolved(format!(
+            "shape cast did not converge within {MAX_CAST_STEPS} steps: over the {} s reach horizon the part turns {} rad and moves up to {} m, more than {MAX_CAST_STEPS} steps of at most {MAX_STEP_RAD} rad and {} m (half the smallest feature) can follow; the motion is faster than the cell can be checked at (check the trajectory's timing and the URDF's velocity limits)",
+            hpea_fmt::rounded(horizon_s),
+            hpea_fmt::rounded(w.norm() * horizon_s),
+            hpea_fmt::rounded(speed * horizon_s),
+            hpea_fmt::rounded(0.5 * feature),
+        )));
+    }
     let distance_at = |t: f64| {
         query::distance(
             &at(t),
@@ -476,7 +545,17 @@ fn first_touch(
         .map_err(|_| unsupported(part, region))
     };
     let mut t0 = 0.0;
+    // Every pass below advances `t0` by at least `step` (a skip is longer than a step), so
+    // there are at most MAX_CAST_STEPS + 1 of them; the count holds that against rounding.
+    let mut passes = 0usize;
     while t0 < horizon_s {
+        passes += 1;
+        if passes > 2 * MAX_CAST_STEPS + 2 {
+            return Ok(Cast::Unresolved(format!(
+                "shape cast did not converge within {MAX_CAST_STEPS} steps over the {} s reach horizon",
+                hpea_fmt::rounded(horizon_s)
+            )));
+        }
         // Conservative advancement: no point of the part moves faster than `speed`, so a gap
         // `g` cannot close before `g / speed`; skip there without casting.
         let gap = distance_at(t0)?;
@@ -531,7 +610,7 @@ fn first_touch(
         }
         t0 = t1;
     }
-    Ok(None)
+    Ok(Cast::Miss)
 }
 
 fn build_region(i: usize, r: &RegionParams) -> Result<Region, CellError> {

@@ -218,9 +218,11 @@ pub struct Column {
 /// Python bindings return.
 pub fn results_columns(setup: &CellSetup, result: &CheckResult) -> Vec<Column> {
     let rows = &result.rows;
+    // A NaN is no number: an empty cell (a contact the cast could not resolve has no
+    // point, normal, time or speed; its row is ERROR and its note says why).
     let num = |name: &str, f: &dyn Fn(&Row) -> Option<f64>| Column {
         name: name.to_string(),
-        values: ColumnValues::Number(rows.iter().map(f).collect()),
+        values: ColumnValues::Number(rows.iter().map(|r| f(r).filter(|x| !x.is_nan())).collect()),
     };
     let text = |name: &str, f: &dyn Fn(&Row) -> String| Column {
         name: name.to_string(),
@@ -689,6 +691,8 @@ fn cell_view_svg(
         .regions
         .iter()
         .filter_map(|(name, w)| w.as_ref().map(|w| (name, &result.rows[w.worst_row])))
+        // A worst row without a touch point (an unresolved cast) has no place to mark.
+        .filter(|(_, r)| r.contact.touch_base_m.iter().all(|x| x.is_finite()))
         .map(|(name, r)| {
             let (x, y) = view.project(r.contact.touch_base_m);
             Marker {
