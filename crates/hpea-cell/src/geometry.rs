@@ -330,8 +330,16 @@ impl Cell {
             }
         }
         if parts.is_empty() {
+            let visual = robot.links.iter().any(|l| !l.visual.is_empty());
             return Err(CellError::Check {
-                message: "the robot has no collision geometry: nothing to check (add <collision> elements to its links)".into(),
+                message: format!(
+                    "the robot has no collision geometry: nothing to check (add <collision> elements to its links{})",
+                    if visual {
+                        ", or set [robot] collision_from_visual = true to use its visual elements"
+                    } else {
+                        ""
+                    }
+                ),
             });
         }
         let mut out = Vec::new();

@@ -101,6 +101,12 @@ fn print_summary(setup: &CellSetup, result: &CheckResult) -> Result<(), Failure>
         scale(s.speed_scale),
         s.note
     );
+    if !setup.collision_from_visual.is_empty() {
+        outln!(
+            "  collision geometry from visual elements ([robot] collision_from_visual) for links: {}",
+            setup.collision_from_visual.join(", ")
+        );
+    }
     for (name, w) in &s.segments {
         match w {
             None => outln!("  segment {name}: no contact reachable"),

@@ -252,6 +252,13 @@ pub fn render(report: &Report, svgs: &[String]) -> String {
             num(t.speed_scale, 3),
             esc(&t.note)
         );
+        if !t.collision_from_visual.is_empty() {
+            let _ = write!(
+                o,
+                "<p>Collision geometry from the visual elements (<code>[robot] collision_from_visual</code>; meshes as their convex hulls) for the links without a collision element: {}.</p>",
+                esc(&t.collision_from_visual.join(", "))
+            );
+        }
         for (title, id, groups) in [
             ("segment", "trajectory-segments", &t.segments),
             ("region", "trajectory-regions", &t.regions),

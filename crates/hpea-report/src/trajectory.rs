@@ -122,6 +122,10 @@ pub struct TrajectoryPart {
     pub segments: Vec<TrajectoryGroup>,
     /// Per region of the cell.
     pub regions: Vec<TrajectoryGroup>,
+    /// The links whose visual geometry stood in for their collision geometry (`[robot]
+    /// collision_from_visual`); absent when it was not used.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub collision_from_visual: Vec<String>,
 }
 
 fn sha256_of(path: &Path) -> Result<String, ReportError> {
@@ -176,6 +180,7 @@ pub fn part(setup: &CellSetup, result: &CheckResult) -> Result<TrajectoryPart, R
             .iter()
             .map(|(n, w)| group(&result.rows, n, w))
             .collect(),
+        collision_from_visual: setup.collision_from_visual.clone(),
     })
 }
 
@@ -344,7 +349,7 @@ pub fn summary_json(
 ) -> serde_json::Value {
     let s = &result.summary;
     let stop = &setup.section.stop;
-    json!({
+    let mut out = json!({
         "scenario": scenario.origin,
         "robot": {
             "name": setup.robot.name,
@@ -384,7 +389,15 @@ pub fn summary_json(
         "segments": s.segments.iter().map(|(name, w)| json!({"segment": name, "result": worst_json(&result.rows, w)})).collect::<Vec<_>>(),
         "regions": s.regions.iter().map(|(name, w)| json!({"region": name, "result": worst_json(&result.rows, w)})).collect::<Vec<_>>(),
         "files": ["results.csv", "summary.json", "speed_scale.svg", "cell.svg", "cell_3d.svg"],
-    })
+    });
+    // Only where it was used: the links whose visual geometry was cast.
+    if !setup.collision_from_visual.is_empty() {
+        out["robot"]["collision_from_visual"] = json!({
+            "links": setup.collision_from_visual,
+            "note": "these links have no <collision> element: their visual geometry was cast (meshes as their convex hulls), [robot] collision_from_visual = true",
+        });
+    }
+    out
 }
 
 /// The speed scale along the trajectory (smallest over the contacts of each sample, per

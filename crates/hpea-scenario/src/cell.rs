@@ -60,6 +60,15 @@ pub struct RobotSection {
     /// Where the driving actuator's inertia is (default `added`: not in the URDF).
     #[serde(default)]
     pub actuator_inertia: ActuatorInertia,
+    /// Use a link's visual elements as its collision geometry where it has no
+    /// `<collision>` element (default `false`: such a link is not in the cell, and a robot
+    /// with no collision geometry at all is refused). Published URDFs often carry only visual
+    /// meshes; with this set, visual meshes are cast as their convex hulls (an envelope of
+    /// what is drawn) and visual primitives as they are ([`Robot::with_collision_from_visual`]).
+    /// The check's summary and the report name the links it was used for. (Not written
+    /// when `false`, so that the parameter hash of a scenario without it is unchanged.)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub collision_from_visual: bool,
     /// The covers of the links.
     pub covers: Vec<CoverParams>,
     /// The stop behaviour.
@@ -97,6 +106,9 @@ pub struct CellSetup {
     pub section: RobotSection,
     /// Warnings of the URDF loader (massless moving links).
     pub warnings: Vec<String>,
+    /// The links whose collision geometry is their visual geometry (`[robot]
+    /// collision_from_visual`), in URDF order; empty when it is not used.
+    pub collision_from_visual: Vec<String>,
 }
 
 fn err(scenario: &Scenario, message: impl std::fmt::Display) -> ScenarioError {
@@ -145,6 +157,12 @@ impl CellSetup {
                 .with_armature(joint, *a)
                 .map_err(|e| err(scenario, format!("[robot.armature_kg_m2] {e}")))?;
         }
+        let mut from_visual = Vec::new();
+        if section.collision_from_visual {
+            (robot, from_visual) = robot
+                .with_collision_from_visual()
+                .map_err(|e| err(scenario, format!("[robot] collision_from_visual: {e}")))?;
+        }
         let warnings = robot.warnings.clone();
         // Meshes are resolved only to name a missing one; the cell refuses meshes anyway.
         let mut packages: Vec<PathBuf> = section
@@ -170,6 +188,11 @@ impl CellSetup {
                 continue;
             }
             let link = &robot.links[l].name;
+            let element = if from_visual.contains(link) {
+                "visual mesh (collision_from_visual)"
+            } else {
+                "collision mesh"
+            };
             let stl = path
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
@@ -177,7 +200,7 @@ impl CellSetup {
                 return Err(err(
                     scenario,
                     format!(
-                        "[robot] link `{link}`: collision mesh {}: only STL meshes are read (convert it to STL, or give the link primitive collision elements)",
+                        "[robot] link `{link}`: {element} {}: only STL meshes are read (convert it to STL, or give the link primitive collision elements)",
                         path.display()
                     ),
                 ));
@@ -187,10 +210,7 @@ impl CellSetup {
                 .map_err(|e| {
                     err(
                         scenario,
-                        format!(
-                            "[robot] link `{link}`: collision mesh {}: {e}",
-                            path.display()
-                        ),
+                        format!("[robot] link `{link}`: {element} {}: {e}", path.display()),
                     )
                 })?;
             let points = mesh
@@ -254,6 +274,7 @@ impl CellSetup {
             trajectory_origin,
             section,
             warnings,
+            collision_from_visual: from_visual,
         })
     }
 

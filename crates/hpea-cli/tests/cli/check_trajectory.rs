@@ -274,6 +274,12 @@ fn the_shipped_ur5e_cell_runs() {
         serde_json::from_str(&std::fs::read_to_string(sb.path("out/summary.json")).unwrap())
             .unwrap();
     assert_eq!(v["robot"]["dof"].as_u64(), Some(6));
+    // Not used, not stated: the summary is the one without the option.
+    assert!(
+        v["robot"].get("collision_from_visual").is_none(),
+        "{}",
+        v["robot"]
+    );
     let transfer = v["segments"]
         .as_array()
         .unwrap()
@@ -618,4 +624,321 @@ fn clamped_rows_react_by_the_robots_stop() {
             "{name}"
         );
     }
+}
+
+/// A bad collision size in the URDF is bad input naming the link and the field, exit 2,
+/// nothing written: a negative cylinder radius or length used to panic in parry3d (exit
+/// 101), a negative box side or sphere radius smaller than the cover was accepted (issue 24
+/// item 3).
+#[test]
+fn bad_collision_sizes_are_exit_2_naming_the_link_and_field() {
+    let cylinder = r#"<cylinder radius="0.02" length="0.7"/>"#;
+    assert!(ARM.contains(cylinder));
+    for (geometry, needle) in [
+        (
+            r#"<cylinder radius="-0.045" length="0.12"/>"#,
+            "link `arm`: collision cylinder radius = -0.045: must be a finite number > 0 m",
+        ),
+        (
+            r#"<cylinder radius="0.045" length="-0.12"/>"#,
+            "collision cylinder length = -0.12",
+        ),
+        (
+            r#"<box size="-0.005 0.1 0.1"/>"#,
+            "collision box size x = -0.005",
+        ),
+        (
+            r#"<sphere radius="-0.005"/>"#,
+            "collision sphere radius = -0.005",
+        ),
+    ] {
+        let sb = sandbox("size", &cell("", ""));
+        sb.write("arm.urdf", &ARM.replace(cylinder, geometry));
+        assert_bad_input_in(
+            &sb,
+            &["check-trajectory", "cell.toml", "--out", "out"],
+            &[needle],
+        );
+        assert!(
+            !sb.path("out").exists(),
+            "{geometry}: nothing may be written"
+        );
+    }
+}
+
+/// A trajectory faster than the URDF's velocity limits is bad input naming the row, the
+/// sample and its time, the joint, its speed and the limit (issue 24 item 4: a 3 rad jump of
+/// a joint in 0.02 s was accepted without a word).
+#[test]
+fn a_motion_above_the_velocity_limits_is_exit_2_naming_the_row() {
+    let sb = Sandbox::new("jump");
+    sb.write(
+        "jump.csv",
+        "time_s,shoulder_pan_joint,shoulder_lift_joint,elbow_joint,wrist_1_joint,wrist_2_joint,wrist_3_joint\n\
+         0,0,-1.5708,1.5708,-1.5708,-1.5708,0\n\
+         0.5,0,-1.5708,1.5708,-1.5708,-1.5708,0\n\
+         0.52,0,-1.5708,1.5708,1.4292,-1.5708,0\n",
+    );
+    assert_bad_input_in(
+        &sb,
+        &[
+            "check-trajectory",
+            &scenario("ur5e-cell.toml"),
+            "--trajectory",
+            "jump.csv",
+            "--out",
+            "out",
+        ],
+        &[
+            "jump.csv: row 4 (sample 2, t = 0.52 s)",
+            "wrist_1_joint",
+            "150 rad/s",
+            "at most 3.141592653589793 rad/s, the URDF velocity limit",
+        ],
+    );
+    assert!(!sb.path("out").exists());
+}
+
+/// Runs `hpea` in `sb`, killed after `limit`: a run that hangs fails the test.
+fn hpea_within(sb: &Sandbox, args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hpea"))
+        .args(args)
+        .current_dir(sb.path(""))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("hpea {args:?} still running after {limit:?}: it hangs");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// The shipped UR5e motion retimed 10^5 times faster, with a URDF that states no velocity
+/// limits (so that nothing refuses it on reading), used to run for minutes in parry's shape
+/// cast printing nothing. Now it finishes: the contacts the cast cannot follow are ERROR rows
+/// saying so (exit 3), never a hang and never a PASS (issue 24 item 4).
+#[test]
+fn a_motion_too_fast_to_cast_finishes_with_error_rows() {
+    let sb = Sandbox::new("fast");
+    std::fs::create_dir(sb.path("robots")).unwrap();
+    std::fs::create_dir(sb.path("scenarios")).unwrap();
+    let urdf = std::fs::read_to_string(format!(
+        "{}/../../robots/ur5e.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let unlimited = urdf.replace(r#"velocity="3.141592653589793""#, r#"velocity="0""#);
+    assert_ne!(unlimited, urdf);
+    sb.write("robots/ur5e.urdf", &unlimited);
+    sb.write(
+        "scenarios/cell.toml",
+        &std::fs::read_to_string(scenario("ur5e-cell.toml")).unwrap(),
+    );
+    let motion = std::fs::read_to_string(scenario("ur5e-cell-trajectory.csv")).unwrap();
+    let fast: Vec<String> = motion
+        .lines()
+        .map(|l| match l.split_once(',') {
+            Some((t, rest)) if !l.starts_with('#') && t != "time_s" => {
+                format!("{},{rest}", t.parse::<f64>().unwrap() / 1e5)
+            }
+            _ => l.to_string(),
+        })
+        .collect();
+    sb.write("scenarios/fast.csv", &(fast.join("\n") + "\n"));
+    let args = [
+        "check-trajectory",
+        "scenarios/cell.toml",
+        "--trajectory",
+        "scenarios/fast.csv",
+        "--out",
+        "out",
+    ];
+    let out = hpea_within(&sb, &args, std::time::Duration::from_secs(300));
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let (header, rows) = rows_of(&sb);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let unresolved = rows
+        .iter()
+        .filter(|r| r[col("note")].contains("shape cast did not converge within 10000 steps"))
+        .count();
+    assert!(
+        unresolved > rows.len() / 2,
+        "{unresolved} of {}",
+        rows.len()
+    );
+    for r in &rows {
+        if r[col("note")].contains("shape cast did not converge") {
+            assert_eq!(r[col("verdict")], "ERROR");
+        }
+    }
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(sb.path("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["verdict"], "ERROR");
+}
+
+/// A 7-joint arm whose links carry only visual geometry (cylinders, a box, a sphere and one
+/// STL mesh on the last link), stretched along +x from 0 to 0.7 m. Joint 1 turns it about z
+/// into a chest 0.65 m out at 0.8 rad ([`seven_joint_cell`]).
+const SEVEN: &str = r#"<robot name="seven">
+  <link name="base">
+    <visual><origin xyz="0 0 -0.05"/><geometry><box size="0.2 0.2 0.1"/></geometry></visual>
+  </link>
+  LINKS
+  JOINTS
+</robot>"#;
+
+fn seven_joint_urdf() -> String {
+    let mut links = String::new();
+    let mut joints = String::new();
+    let axes = [
+        "0 0 1", "0 1 0", "1 0 0", "0 1 0", "1 0 0", "0 1 0", "1 0 0",
+    ];
+    for i in 1..=7 {
+        let visual = match i {
+            7 => r#"<visual><geometry><mesh filename="meshes/hand.stl"/></geometry></visual>"#
+                .to_string(),
+            4 => r#"<visual><origin xyz="0.05 0 0"/><geometry><box size="0.1 0.06 0.06"/></geometry></visual>"#
+                .to_string(),
+            6 => r#"<visual><origin xyz="0.05 0 0"/><geometry><sphere radius="0.04"/></geometry></visual>"#
+                .to_string(),
+            _ => r#"<visual><origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>"#
+                .to_string(),
+        };
+        links.push_str(&format!(
+            r#"<link name="link{i}"><inertial><origin xyz="0.05 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/></inertial>{visual}</link>
+  "#
+        ));
+        let (parent, x) = if i == 1 {
+            ("base".to_string(), 0.0)
+        } else {
+            (format!("link{}", i - 1), 0.1)
+        };
+        joints.push_str(&format!(
+            r#"<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="link{i}"/><origin xyz="{x} 0 0"/><axis xyz="{}"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  "#,
+            axes[i - 1]
+        ));
+    }
+    SEVEN.replace("LINKS", &links).replace("JOINTS", &joints)
+}
+
+fn seven_joint_cell(flag: &str) -> String {
+    let (x, y) = (0.65 * 0.8f64.cos(), 0.65 * 0.8f64.sin());
+    format!(
+        r#"[scenario]
+name = "seven-joint-visual"
+actuators = ["electric"]
+
+[robot]
+urdf = "seven.urdf"
+{flag}
+[robot.motion]
+waypoints = [[0.0, 0, 0, 0, 0, 0, 0], [1.2, 0, 0, 0, 0, 0, 0]]
+joint_speed_rad_per_s = 0.8
+sample_period_s = 0.1
+
+[[robot.covers]]
+link = "*"
+thickness_m = 0.01
+stiffness_n_per_m = 25000.0
+
+[robot.stop]
+category = 1
+reaction_time_s = 0.1
+braking = {{ stopping_time_s = 0.3 }}
+
+[[person.regions]]
+name = "chest"
+region = "chest"
+constrained = false
+shape = "sphere"
+center_m = [{x}, {y}, 0.0]
+radius_m = 0.05
+"#
+    )
+}
+
+/// A URDF with visual geometry only: refused by default ("no collision geometry", with the
+/// way out), checked with `[robot] collision_from_visual = true`, which the summary (JSON and
+/// text) and the report name with the links it was used for (issue 24 item 15).
+#[test]
+fn collision_from_visual_checks_a_visual_only_seven_joint_arm() {
+    let make = |name: &str, flag: &str| {
+        let sb = Sandbox::new(name);
+        sb.write("seven.urdf", &seven_joint_urdf());
+        std::fs::create_dir(sb.path("meshes")).unwrap();
+        sb.write(
+            "meshes/hand.stl",
+            &stl_box([0.05, 0.0, 0.0], [0.05, 0.03, 0.03]),
+        );
+        sb.write("cell.toml", &seven_joint_cell(flag));
+        sb
+    };
+    let args = ["check-trajectory", "cell.toml", "--out", "out"];
+    let without = make("novisual", "");
+    assert_bad_input_in(
+        &without,
+        &args,
+        &["no collision geometry", "collision_from_visual = true"],
+    );
+    assert!(!without.path("out").exists());
+
+    let with = make("visual", "collision_from_visual = true");
+    let out = with.hpea(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    let links: Vec<String> = std::iter::once("base".to_string())
+        .chain((1..=7).map(|i| format!("link{i}")))
+        .collect();
+    assert!(
+        text.contains(&format!(
+            "collision geometry from visual elements ([robot] collision_from_visual) for links: {}",
+            links.join(", ")
+        )),
+        "{text}"
+    );
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(with.path("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["robot"]["dof"].as_u64(), Some(7));
+    assert_eq!(
+        v["robot"]["collision_from_visual"]["links"],
+        serde_json::json!(links)
+    );
+    let (header, rows) = rows_of(&with);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    assert!(!rows.is_empty(), "the chest is reached");
+    // The chest is 0.65 m out: the last link, cast as the hull of its STL mesh, reaches it.
+    let touched: std::collections::BTreeSet<&str> =
+        rows.iter().map(|r| r[col("link")].as_str()).collect();
+    assert!(touched.contains("link7"), "{touched:?}");
+    for r in &rows {
+        assert_ne!(r[col("verdict")], "ERROR", "{}", r[col("note")]);
+    }
+    // The report states it too.
+    let out = with.hpea(&["report", "cell.toml", "--out", "rep"]);
+    assert!(
+        matches!(out.status.code(), Some(0) | Some(3)),
+        "{}",
+        stderr(&out)
+    );
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(with.path("rep/report.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        r["trajectory"]["collision_from_visual"],
+        serde_json::json!(links)
+    );
+    let html = std::fs::read_to_string(with.path("rep/index.html")).unwrap();
+    assert!(
+        html.contains("collision_from_visual"),
+        "the HTML report says it"
+    );
 }

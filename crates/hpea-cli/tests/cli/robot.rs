@@ -250,3 +250,48 @@ fn bad_robot_input_is_exit_2_naming_the_joint_or_link() {
         assert_one_line_bad_input_in(&sb, &["robot", "info", name], &needles);
     }
 }
+
+/// `hpea robot info` on URDFs that used to be misreported (issue 24 items 3 and 12): a
+/// negative collision size names the link and field, no links says so, a NaN axis is "not
+/// finite", a non-finite limit names the field; all exit 2.
+#[test]
+fn bad_sizes_empty_robots_and_non_finite_joints_are_exit_2() {
+    let sb = Sandbox::new("issue24");
+    let ur = std::fs::read_to_string(robot_file("ur5e.urdf")).unwrap();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "empty.urdf",
+            r#"<robot name="nothing"></robot>"#.to_string(),
+            vec!["robot `nothing` has no links"],
+        ),
+        (
+            "axis.urdf",
+            MESSY.replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="NaN 0 1"/>"#),
+            vec!["`shoulder`", "axis xyz = NaN 0 1: not finite"],
+        ),
+        (
+            "limit.urdf",
+            MESSY.replacen(r#"lower="-3""#, r#"lower="NaN""#, 1),
+            vec!["limit lower = NaN: must be a finite number"],
+        ),
+    ];
+    let mut cases = cases;
+    // The UR5e's forearm is a cylinder: its radius made negative.
+    let forearm = ur.find("<link name=\"forearm_link\">").unwrap();
+    let at =
+        forearm + ur[forearm..].find("<cylinder radius=\"").unwrap() + "<cylinder radius=\"".len();
+    let mut negative = ur.clone();
+    negative.insert(at, '-');
+    cases.push((
+        "negative.urdf",
+        negative,
+        vec![
+            "link `forearm_link`: collision cylinder radius = -",
+            "must be a finite number > 0 m",
+        ],
+    ));
+    for (name, text, needles) in cases {
+        sb.write(name, &text);
+        assert_one_line_bad_input_in(&sb, &["robot", "info", name], &needles);
+    }
+}
