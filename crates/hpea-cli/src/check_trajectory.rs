@@ -78,7 +78,7 @@ pub fn check_trajectory(args: &CheckTrajectoryArgs) -> Result<ExitCode, Failure>
         .filter(|r| r.verdict == hpea_iso15066::Outcome::Error)
         .count();
     if errors > 0 {
-        eprintln!(
+        errln!(
             "error: {errors} of {} rows are ERROR (no verdict: see their `note` in results.csv); exit status {}",
             result.rows.len(),
             crate::EXIT_ERROR_POINTS

@@ -7,21 +7,29 @@
 //! non-finite; 3 a sweep, merge or report that completed but holds ERROR points. Bad input
 //! never yields a result.
 
-/// `print!` to stdout through [`write_stdout`]: a failed write returns a [`Failure`] from the
-/// enclosing function (`print!` would panic).
+/// `print!` to stdout through [`term::write_stdout`]: a failed write returns a [`Failure`]
+/// from the enclosing function (`print!` would panic).
 macro_rules! out {
     ($($arg:tt)*) => {
-        $crate::write_stdout(format_args!($($arg)*))?
+        $crate::term::write_stdout(format_args!($($arg)*))?
     };
 }
 
-/// `println!` to stdout through [`write_stdout`], as [`out!`].
+/// `println!` to stdout through [`term::write_stdout`], as [`out!`].
 macro_rules! outln {
     () => {
-        $crate::write_stdout(format_args!("\n"))?
+        $crate::term::write_stdout(format_args!("\n"))?
     };
     ($($arg:tt)*) => {
-        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+        $crate::term::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// `eprintln!` through [`term::write_stderr`]: a failed write is dropped (`eprintln!` would
+/// panic).
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::term::write_stderr(format_args!("{}\n", format_args!($($arg)*)))
     };
 }
 
@@ -32,6 +40,7 @@ mod output;
 mod robot;
 mod scene;
 mod sweep;
+mod term;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -336,31 +345,6 @@ impl SurfaceArgs {
     }
 }
 
-/// Exit status when stdout is a pipe that was closed early (`hpea ... | head`): 128 + SIGPIPE,
-/// what a shell tool killed by the signal would report; nothing is printed.
-const CLOSED_PIPE_STATUS: u8 = 141;
-
-/// Writes to stdout. A closed pipe ends the run quietly with [`CLOSED_PIPE_STATUS`]; any other
-/// write error (a full disk, `> /dev/full`) is an output failure (exit status 1).
-pub(crate) fn write_stdout(args: std::fmt::Arguments) -> Result<(), Failure> {
-    use std::io::Write;
-    std::io::stdout()
-        .lock()
-        .write_fmt(args)
-        .map_err(stdout_failure)
-}
-
-fn stdout_failure(e: std::io::Error) -> Failure {
-    if e.kind() == std::io::ErrorKind::BrokenPipe {
-        Failure {
-            message: String::new(),
-            status: CLOSED_PIPE_STATUS,
-        }
-    } else {
-        Failure::output(format!("cannot write to stdout: {e}"))
-    }
-}
-
 /// An error and the exit status it maps to.
 pub(crate) struct Failure {
     message: String,
@@ -380,10 +364,25 @@ impl Failure {
             status: 1,
         }
     }
+    /// An exit status with nothing to say (a closed pipe).
+    pub(crate) fn quiet(status: u8) -> Self {
+        Failure {
+            message: String::new(),
+            status,
+        }
+    }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Usage errors: clap's message on stderr (a failed write there is dropped), status 2.
+        Err(e) if e.use_stderr() => e.exit(),
+        Err(e) => return exit(help(&e)),
+    };
+    if let Some(f) = term::closed_stdout() {
+        return exit(Err(f));
+    }
     let result = match cli.command {
         None => default_run(),
         Some(Command::Impact(args)) => impact(&args),
@@ -410,16 +409,35 @@ fn main() -> ExitCode {
         Some(Command::Validate { format }) => validate(format),
     };
     // What is still buffered must reach stdout too, or the run fails.
-    let result = result.and_then(|code| {
-        use std::io::Write;
-        std::io::stdout().flush().map_err(stdout_failure)?;
+    exit(result.and_then(|code| {
+        term::flush_stdout()?;
         Ok(code)
-    });
+    }))
+}
+
+/// `--help` and `--version`: clap's text, on a terminal as clap prints it (in colour), else
+/// through [`term::write_stdout`], so that a stdout that cannot be written fails the run
+/// (clap's own printing ignores the error).
+fn help(e: &clap::Error) -> Result<ExitCode, Failure> {
+    use std::io::IsTerminal;
+    if let Some(f) = term::closed_stdout() {
+        return Err(f);
+    }
+    if std::io::stdout().is_terminal() {
+        e.exit();
+    }
+    out!("{}", e.render());
+    term::flush_stdout()?;
+    Ok(ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1)))
+}
+
+/// The exit status of a run, its error (if any) told on stderr.
+fn exit(result: Result<ExitCode, Failure>) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(f) => {
             if !f.message.is_empty() {
-                eprintln!("error: {}", f.message);
+                errln!("error: {}", f.message);
             }
             ExitCode::from(f.status)
         }
@@ -733,7 +751,7 @@ fn write_report(
     pdf: bool,
     threads: Option<usize>,
 ) -> Result<ExitCode, Failure> {
-    let progress = |step: &str| eprintln!("report: {step}");
+    let progress = |step: &str| errln!("report: {step}");
     let options = hpea_report::ReportOptions { threads };
     let written =
         hpea_report::write_report_with(scenario, out, options, &progress).map_err(|e| match e {
@@ -782,7 +800,7 @@ fn write_report(
     if pdf {
         match hpea_report::write_pdf(out).map_err(Failure::output)? {
             Some(p) => outln!("report: {}", p.display()),
-            None => eprintln!(
+            None => errln!(
                 "report: no PDF written: Chromium is not installed (Debian: apt-get install chromium); open index.html in a browser and print it to PDF (the page has an A4 print style)"
             ),
         }
@@ -798,7 +816,7 @@ fn write_report(
         .filter(|&v| v == Outcome::Error)
         .count();
     if r.sweep.error_points > 0 || operating_errors > 0 {
-        eprintln!(
+        errln!(
             "error: the report holds ERROR points ({} of {} sweep points, {operating_errors} operating-point rows): no verdict for them; exit status {EXIT_ERROR_POINTS}",
             r.sweep.error_points, r.sweep.points
         );

@@ -155,7 +155,7 @@ fn load(file: &RobotFile) -> Result<Robot, Failure> {
     let locks = parse_pairs("--lock", &file.lock, "rad or m")?;
     let robot = Robot::load(&file.urdf, &locks).map_err(Failure::input)?;
     for w in &robot.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     Ok(robot)
 }

@@ -223,7 +223,7 @@ fn error_status(summary: &Summary) -> ExitCode {
     match summary.error_points() {
         0 => ExitCode::SUCCESS,
         n => {
-            eprintln!(
+            errln!(
                 "error: {n} of {} points are ERROR (no verdict: see their `note` in results.csv); exit status 3",
                 summary.points
             );
@@ -292,7 +292,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         summary.shards.join(", "),
         summary.verdict_label()
     );
-    println!("{}", limits_line(&spec.limits));
+    outln!("{}", limits_line(&spec.limits));
     for (k, g) in &summary.groups {
         outln!(
             "  {k}: {} PASS, {} FAIL, {} NOT-PERMISSIBLE, {} INCONCLUSIVE, {} ERROR; max peak {} N; all pass up to {} m/s",
@@ -429,11 +429,11 @@ pub fn max_speed(args: &MaxSpeedArgs) -> Result<(), Failure> {
                 speed(m.annex_a_max_speed_m_per_s),
                 m.robot_mass_kg
             );
-            println!(
+            outln!(
                 "  two-body with the cover (cover and region springs in series, not the standard's): {}",
                 speed(m.two_body_with_cover_max_speed_m_per_s)
             );
-            println!("  {}", limits_line(&spec.limits));
+            outln!("  {}", limits_line(&spec.limits));
             if !m.note.is_empty() {
                 outln!("  note: {}", m.note);
             }

@@ -110,10 +110,10 @@ pub fn robustness(args: &RobustnessArgs) -> Result<(), Failure> {
             args.threads.unwrap_or(0)
         )));
     }
-    eprintln!("robustness: identifying the nominal valve models");
+    errln!("robustness: identifying the nominal valve models");
     let nominal = hpea_scenario::robustness::nominal(&scenario, actuator, trajectory)
         .map_err(Failure::input)?;
-    eprintln!(
+    errln!(
         "robustness: {samples} samples, seed {seed}, {} threads",
         args.threads.map_or("all".to_string(), |t| t.to_string())
     );

@@ -4,7 +4,7 @@ use crate::common::*;
 use serde_json::Value;
 
 /// One revolute joint about z, a 0.7 m link along +x, I = 0.068 kg m^2 about the axis.
-const ARM: &str = r#"<robot name="one-link">
+pub(crate) const ARM: &str = r#"<robot name="one-link">
   <link name="base"/>
   <link name="arm">
     <inertial><origin xyz="0 0 0"/><mass value="0.416"/>
@@ -18,7 +18,7 @@ const ARM: &str = r#"<robot name="one-link">
 
 /// A cell: the arm sweeping from 0 to 2.4 rad at 0.8 rad/s, a hand on a table a quarter turn
 /// ahead (constrained) and a chest beyond it (free); a coarse speed search keeps it quick.
-fn cell(extra_robot: &str, extra: &str) -> String {
+pub(crate) fn cell(extra_robot: &str, extra: &str) -> String {
     format!(
         r#"[scenario]
 name = "one-link-cell"

@@ -17,4 +17,5 @@ mod robot;
 mod robustness;
 mod stop_detectors;
 mod sweep;
+mod terminal;
 mod track;
