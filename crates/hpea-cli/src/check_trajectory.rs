@@ -25,6 +25,10 @@ pub struct CheckTrajectoryArgs {
     /// Output directory (results.csv, summary.json, speed_scale.svg, cell.svg, cell_3d.svg).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Worker threads (default: all cores); the output is the same for any count.
     #[arg(long)]
     threads: Option<usize>,
@@ -43,6 +47,7 @@ fn report_failure(e: hpea_report::ReportError) -> Failure {
 pub fn check_trajectory(args: &CheckTrajectoryArgs) -> Result<ExitCode, Failure> {
     let mut scenario = Scenario::load(&args.scenario).map_err(Failure::input)?;
     args.limits.apply(&mut scenario)?;
+    crate::check_out_dir(&args.out, Some(args.force))?;
     if let Some(t) = args.threads.filter(|&t| t == 0 || t > 1024) {
         return Err(Failure::input(format!(
             "invalid value for `--threads`: {t} (allowed: 1 to 1024)"

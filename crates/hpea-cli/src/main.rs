@@ -142,6 +142,10 @@ struct ReportArgs {
     /// Output directory (index.html, report.json, CSV files, SVG figures).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Also print index.html to report.pdf with headless Chromium, where it is installed.
     #[arg(long)]
     pdf: bool,
@@ -345,6 +349,25 @@ impl SurfaceArgs {
     }
 }
 
+/// Refuses an output directory that holds files hpea did not write
+/// ([`hpea_sweep::check_out_dir`], the rule of every command that writes a directory):
+/// `force` is the command's `--force` (`None`: the run without a command, which has none and
+/// always writes `hpea-out`).
+pub(crate) fn check_out_dir(dir: &Path, force: Option<bool>) -> Result<(), Failure> {
+    hpea_sweep::check_out_dir(dir, force == Some(true)).map_err(|e| match e {
+        hpea_sweep::SweepError::Io { .. } => Failure::output(format!("--out {e}")),
+        hpea_sweep::SweepError::OutDir {
+            forceable: false, ..
+        } => Failure::input(format!("--out {e}")),
+        _ if force.is_none() => Failure::input(format!(
+            "{e}; the run without a command writes {DEFAULT_OUT_DIR}: move that directory away, or run it in another directory"
+        )),
+        _ => Failure::input(format!(
+            "--out {e}; choose a new or empty directory, or --force to write into it anyway"
+        )),
+    })
+}
+
 /// An error and the exit status it maps to.
 pub(crate) struct Failure {
     message: String,
@@ -487,6 +510,7 @@ fn run_scenario(
 
 fn default_run() -> Result<ExitCode, Failure> {
     let scenario = Scenario::paper();
+    check_out_dir(Path::new(DEFAULT_OUT_DIR), None)?;
     // The verdict from the settled runs; the Fig. 7 figure and trace from the paper's window.
     let runs = run_scenario(
         &scenario,
@@ -831,6 +855,7 @@ fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         None => Scenario::paper(),
     };
     args.limits.apply(&mut scenario)?;
+    check_out_dir(&args.out, Some(args.force))?;
     write_report(&scenario, &args.out, args.pdf, args.threads)
 }
 

@@ -22,6 +22,10 @@ pub struct SweepArgs {
     /// Output directory (results.csv, summary.json, plots).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Actuators, comma-separated.
     #[arg(long, value_name = "LIST")]
     actuators: Option<String>,
@@ -66,6 +70,10 @@ pub struct MergeArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Write a partial merge when shards are missing: marked incomplete, overall verdict
     /// at best INCONCLUSIVE, the missing indices listed in summary.json.
     #[arg(long)]
@@ -235,6 +243,7 @@ fn error_status(summary: &Summary) -> ExitCode {
 /// Runs `hpea sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let mut scenario = load(&args.scenario, &args.limits)?;
+    crate::check_out_dir(&args.out, Some(args.force))?;
     args.surface.apply(&mut scenario)?;
     scenario.validated_params().map_err(Failure::input)?;
     let spec = build_spec(&scenario, args)?;
@@ -323,6 +332,7 @@ fn write_plots(spec: &SweepSpec, out: &Path, sim: &dyn Simulator) -> Result<Vec<
 
 /// Runs `hpea merge`.
 pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
+    crate::check_out_dir(&args.out, Some(args.force))?;
     let s = hpea_sweep::merge(&args.dirs, &args.out, args.allow_incomplete).map_err(|e| {
         match e {
             // Writing the merged output failed; everything else is about the inputs.

@@ -89,6 +89,19 @@ pub enum SweepError {
     /// bindings on Ctrl-C). Nothing of a partial sweep is a result.
     #[error("the sweep was cancelled")]
     Cancelled,
+    /// An output directory that holds files hpea did not write and no earlier hpea output
+    /// ([`check_out_dir`]): writing into it could replace a `results.csv` or `summary.json`
+    /// of someone else's.
+    #[error("{dir}: {problem}")]
+    OutDir {
+        /// The directory.
+        dir: String,
+        /// What is in the way (names a file that is not hpea's).
+        problem: String,
+        /// Whether it is only in the way unless forced (a directory holding files hpea did
+        /// not write), not a path that cannot be an output directory at all.
+        forceable: bool,
+    },
     /// Reading or writing files.
     #[error("{path}: {source}")]
     Io {
@@ -991,6 +1004,83 @@ impl Drop for Staging {
     }
 }
 
+/// Whether a command may write its files into `dir` (issue 24, item 7): `--out` into a
+/// directory of someone else's silently replaced their `results.csv` or `summary.json`. It
+/// may when the directory does not exist, is empty (but for the staging directories of
+/// interrupted runs), holds an earlier hpea output ([`is_hpea_output`]), or with `force`.
+/// Otherwise, or when `dir` is not a directory, a [`SweepError::OutDir`] naming the directory
+/// and the first entry (by name) that is in the way; one that cannot be read is an
+/// [`SweepError::Io`]. The one rule of every command that writes a directory (`hpea sweep`,
+/// `merge`, `report`, `check-trajectory`, `robustness` and the default run's `hpea-out`).
+pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), SweepError> {
+    let out_dir = |problem: String, forceable: bool| SweepError::OutDir {
+        dir: dir.display().to_string(),
+        problem,
+        forceable,
+    };
+    let meta = match std::fs::metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io_err(dir, e)),
+        Ok(m) => m,
+    };
+    if !meta.is_dir() {
+        return Err(out_dir(
+            "exists and is not a directory: give a directory for the outputs".into(),
+            false,
+        ));
+    }
+    if force || is_hpea_output(dir) {
+        return Ok(());
+    }
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(|e| io_err(dir, e))? {
+        let name = entry.map_err(|e| io_err(dir, e))?.file_name();
+        if !name.to_string_lossy().starts_with(STAGING_PREFIX) {
+            names.push(name);
+        }
+    }
+    match names.iter().min() {
+        None => Ok(()),
+        Some(first) => Err(out_dir(format!(
+            "holds {} and no earlier hpea output (a summary.json or report.json that hpea wrote): hpea would replace files it did not write",
+            first.to_string_lossy()
+        ), true)),
+    }
+}
+
+/// Whether `dir` holds the output of an earlier hpea run, recognised by the file each
+/// command writes last with what it is: a `summary.json` with a sweep's [`Manifest`]
+/// (`hpea sweep`, `merge`, and a report's sweep), the `summary.json` of `hpea
+/// check-trajectory` (the robot, the rows and the list of its files) or of `hpea robustness`
+/// (samples, seed, spread, the verdict's percentile), a `report.json` of `hpea report`
+/// (schema version, header with the tool's version), or the default run's `hpea-out`, whose
+/// report is in `report/`.
+pub fn is_hpea_output(dir: &Path) -> bool {
+    let object = |name: &str| {
+        std::fs::read_to_string(dir.join(name))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .filter(serde_json::Value::is_object)
+    };
+    let has = |v: &serde_json::Value, keys: &[&str]| keys.iter().all(|k| v.get(k).is_some());
+    let report = |v: &serde_json::Value| {
+        has(v, &["schema_version", "overall_verdict"])
+            && v.get("header").is_some_and(|h| has(h, &["tool_version"]))
+    };
+    if let Some(s) = object("summary.json") {
+        let sweep = s
+            .get("manifest")
+            .is_some_and(|m| has(m, &["tool_version", "spec_sha256", "files"]));
+        let trajectory = has(&s, &["robot", "samples", "contacts", "rows", "files"]);
+        let robustness = has(&s, &["samples", "seed", "spread", "verdict_percentile"]);
+        if sweep || trajectory || robustness {
+            return true;
+        }
+    }
+    object("report.json").is_some_and(|r| report(&r))
+        || object("report/report.json").is_some_and(|r| report(&r))
+}
+
 /// The files the earlier run in `out` wrote, from its manifest (none without one).
 fn earlier_files(out: &Path) -> Vec<String> {
     #[derive(Deserialize)]
@@ -1191,6 +1281,7 @@ pub fn merge(
             "at least one shard directory",
         ));
     }
+    refuse_out_dir_among_inputs(dirs, out_dir)?;
     // Every input's manifest, checked against the first one's before anything is written.
     let mut inputs: Vec<(PathBuf, Manifest)> = Vec::new();
     for d in dirs {
@@ -1482,6 +1573,74 @@ impl ShardRows {
         self.last = Some(i);
         Ok(Some(row))
     }
+}
+
+/// Refuses an output directory that is one of the inputs, lies inside one or contains one
+/// (issue 24, item 6): the merge streams the inputs' rows while it writes, and its commit
+/// replaces the files of the directory it writes to, so `merge s1 s2 s3 --out s1` overwrote
+/// shard 1 with the merged result (and `--out .` around the shards would leave them beside
+/// a merge that removes their names). Paths are compared canonicalised, symbolic links
+/// resolved, the output's not-yet-existing part by its nearest existing ancestor
+/// ([`canonical_as_far_as_it_exists`]).
+fn refuse_out_dir_among_inputs(dirs: &[PathBuf], out_dir: &Path) -> Result<(), SweepError> {
+    let out = canonical_as_far_as_it_exists(out_dir).map_err(|e| io_err(out_dir, e))?;
+    for d in dirs {
+        // An input that does not exist is refused when its manifest is read.
+        let Ok(input) = d.canonicalize() else {
+            continue;
+        };
+        let how = if out == input {
+            "is the input"
+        } else if out.starts_with(&input) {
+            "lies inside the input"
+        } else if input.starts_with(&out) {
+            "contains the input"
+        } else {
+            continue;
+        };
+        return Err(refuse(
+            out_dir,
+            format!(
+                "the output directory {how} {}: a merge must not write where it reads (the shard's files would be replaced); write it to a directory of its own",
+                d.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `path` absolute and canonical: its nearest existing ancestor canonicalised (symbolic
+/// links resolved), the components that do not exist yet appended, `..` among them taken
+/// lexically (a directory that does not exist is no link).
+pub fn canonical_as_far_as_it_exists(path: &Path) -> std::io::Result<PathBuf> {
+    let absolute = std::path::absolute(path)?;
+    let mut base = absolute.as_path();
+    let mut rest = Vec::new();
+    let canonical = loop {
+        match base.canonicalize() {
+            Ok(c) => break c,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let (Some(parent), Some(last)) = (base.parent(), base.components().next_back())
+                else {
+                    return Err(e);
+                };
+                rest.push(last.as_os_str().to_os_string());
+                base = parent;
+            }
+            Err(e) => return Err(e),
+        }
+    };
+    let mut out = canonical;
+    for name in rest.iter().rev() {
+        match name.to_str() {
+            Some("..") => {
+                out.pop();
+            }
+            Some(".") => {}
+            _ => out.push(name),
+        }
+    }
+    Ok(out)
 }
 
 /// The k-way merge of checked shard rows into `dir/results.csv`: the summary of the union

@@ -45,6 +45,10 @@ pub struct RobustnessArgs {
     /// Output directory: samples.csv, summary.json, percentiles.svg.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
 }
 
 fn parse<T: serde::de::DeserializeOwned>(
@@ -86,12 +90,7 @@ pub fn robustness(args: &RobustnessArgs) -> Result<(), Failure> {
             hpea_fmt::short(p)
         )));
     }
-    if args.out.exists() && !args.out.is_dir() {
-        return Err(Failure::input(format!(
-            "--out {}: exists and is not a directory",
-            args.out.display()
-        )));
-    }
+    crate::check_out_dir(&args.out, Some(args.force))?;
     let spread = scenario.spread();
     spread.validate().map_err(Failure::input)?;
     let samples = args

@@ -393,25 +393,47 @@ fn rejected_merge_writes_no_results() {
     );
 }
 
+/// Every file of `dir` and its bytes.
+fn snapshot(sb: &Sandbox, dir: &str) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    for e in std::fs::read_dir(sb.path(dir)).expect("list the directory") {
+        let e = e.expect("a directory entry");
+        let name = e.file_name().to_string_lossy().into_owned();
+        files.insert(name.clone(), sb.bytes(&format!("{dir}/{name}")));
+    }
+    files
+}
+
+/// `merge d1 d2 d3 --out d1` overwrote shard 1 with the merged result (exit 0). An output
+/// that is an input, lies inside one or contains one is refused, however it is spelt (a
+/// symbolic link, `..` through a directory that does not exist), also with `--force`, and
+/// the shards are left as they were.
 #[test]
-fn merging_into_an_input_directory_loses_no_data() {
+fn merging_into_or_around_an_input_is_refused_and_changes_nothing() {
     let sb = Sandbox::new("into-input");
     single_and_shards(&sb);
-    let before = sb.bytes("d1/results.csv");
-    let out = sb.hpea(&["merge", "d1", "d2", "d3", "--out", "d1"]);
-    if out.status.success() {
-        assert!(
-            sb.bytes("d1/results.csv") == sb.bytes("single/results.csv"),
-            "the merge into d1 succeeded but differs from the single run"
-        );
-    } else {
-        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-        assert!(
-            sb.bytes("d1/results.csv") == before,
-            "a failed merge changed its input d1/results.csv ({})",
-            stderr(&out).trim()
-        );
+    std::os::unix::fs::symlink(sb.path("d1"), sb.path("link")).expect("symlink");
+    let before: Vec<_> = ["d1", "d2", "d3"].map(|d| snapshot(&sb, d)).into();
+    for (out, how) in [
+        ("d1", "is the input d1"),
+        ("link", "is the input d1"),
+        ("nothing/../d1", "is the input d1"),
+        ("d2/new", "lies inside the input d2"),
+        (".", "contains the input d1"),
+    ] {
+        let mut args = vec!["merge", "d1", "d2", "d3", "--out", out];
+        if out == "." {
+            // The sandbox holds other files: past the refusal of a foreign directory.
+            args.push("--force");
+        }
+        assert_one_line_bad_input_in(&sb, &args, &[how, "write it to a directory of its own"]);
+        let after: Vec<_> = ["d1", "d2", "d3"].map(|d| snapshot(&sb, d)).into();
+        assert!(before == after, "merge --out {out} changed a shard");
     }
+    assert!(
+        !sb.path("d2/new").exists(),
+        "a refused merge made its output"
+    );
 }
 
 // ---------------------------------------------------------------------------------------
