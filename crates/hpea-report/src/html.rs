@@ -8,10 +8,23 @@ use crate::model::*;
 
 /// Escapes text for HTML.
 pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            // A control character from a user's name (NUL, ESC) is no text of the page
+            // (HTML forbids most of them) and would colour a terminal showing the file: it
+            // is written visibly as its escape, as the CLI writes it (issue 24, item 11).
+            c if c.is_control() && c != '\n' && c != '\t' => {
+                out.push_str(&format!("\\u{:04x}", u32::from(c)));
+            }
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 fn num(v: Option<f64>, digits: usize) -> String {
@@ -445,7 +458,19 @@ fn figure(o: &mut String, report: &Report, svgs: &[String], id: &str) {
 
 #[cfg(test)]
 mod tests {
-    use super::list;
+    use super::{esc, list};
+
+    /// Markup and control characters of a user's name reach the page as text: no tag, no
+    /// raw ESC or NUL (which `cat index.html` would send to the terminal).
+    #[test]
+    fn markup_and_control_characters_are_escaped() {
+        let e = esc("<script>alert(\"x\")</script>\u{1b}[31m\0&\u{9b}ok\n");
+        assert_eq!(
+            e,
+            "&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;\\u001b[31m\\u0000&amp;\\u009bok\n"
+        );
+        assert!(!e.chars().any(|c| c.is_control() && c != '\n'), "{e:?}");
+    }
 
     #[test]
     fn axis_values_are_printed_as_entered() {

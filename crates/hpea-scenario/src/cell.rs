@@ -131,6 +131,11 @@ impl CellSetup {
             .collect();
         let mut robot = Robot::load(&urdf_path, &locked)
             .map_err(|e| err(scenario, format!("[robot] urdf: {e}")))?;
+        // The URDF's names are shown in the check's tables beside the scenario's own.
+        crate::check_name(&scenario.origin, "[robot] urdf: robot name", &robot.name)?;
+        for link in &robot.links {
+            crate::check_name(&scenario.origin, "[robot] urdf: link name", &link.name)?;
+        }
         if let Some(p) = &section.payload {
             robot = robot
                 .with_payload(&Payload::point(

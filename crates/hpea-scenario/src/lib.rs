@@ -138,6 +138,30 @@ pub struct HpeaParams {
     pub full: hpea_coupled::FullImpactParams,
 }
 
+/// The longest name a scenario may give (its own, a region's, a URDF link's shown with it),
+/// in characters: names head tables and lines of the terminal output and of the report, and
+/// a name of thousands of characters (issue 24, item 11) buries them.
+pub const MAX_NAME_CHARS: usize = 200;
+
+/// Refuses a name longer than [`MAX_NAME_CHARS`], the message showing its first 40
+/// characters and its length (the whole would be the long line the limit prevents).
+pub fn check_name(origin: &str, field: &str, name: &str) -> Result<(), ScenarioError> {
+    let n = name.chars().count();
+    if n <= MAX_NAME_CHARS {
+        return Ok(());
+    }
+    let head: String = name.chars().take(40).collect();
+    Err(ScenarioError::InvalidHpea {
+        origin: origin.to_string(),
+        message: hpea_fmt::InvalidParameter::new(
+            field,
+            format!("\"{head}...\" ({n} characters)"),
+            format!("at most {MAX_NAME_CHARS} characters"),
+        )
+        .to_string(),
+    })
+}
+
 /// Descriptive fields of a scenario, carried into results and reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -616,6 +640,12 @@ impl Scenario {
             report: file.report,
             robustness: file.robustness,
         };
+        check_name(origin, "scenario.name", &scenario.meta.name)?;
+        if let Some(person) = &scenario.person {
+            for r in &person.regions {
+                check_name(origin, "person.regions.name", &r.name)?;
+            }
+        }
         if scenario.person.is_some() && scenario.robot.is_none() {
             return Err(ScenarioError::InvalidHpea {
                 origin: origin.to_string(),

@@ -11,6 +11,7 @@ mod full_impact;
 mod impact;
 mod limits;
 mod monte_carlo;
+mod names;
 mod out_dir;
 mod pressure;
 mod report_percentile;
