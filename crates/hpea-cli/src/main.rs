@@ -7,21 +7,29 @@
 //! non-finite; 3 a sweep, merge or report that completed but holds ERROR points. Bad input
 //! never yields a result.
 
-/// `print!` to stdout through [`write_stdout`]: a failed write returns a [`Failure`] from the
-/// enclosing function (`print!` would panic).
+/// `print!` to stdout through [`term::write_stdout`]: a failed write returns a [`Failure`]
+/// from the enclosing function (`print!` would panic).
 macro_rules! out {
     ($($arg:tt)*) => {
-        $crate::write_stdout(format_args!($($arg)*))?
+        $crate::term::write_stdout(format_args!($($arg)*))?
     };
 }
 
-/// `println!` to stdout through [`write_stdout`], as [`out!`].
+/// `println!` to stdout through [`term::write_stdout`], as [`out!`].
 macro_rules! outln {
     () => {
-        $crate::write_stdout(format_args!("\n"))?
+        $crate::term::write_stdout(format_args!("\n"))?
     };
     ($($arg:tt)*) => {
-        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+        $crate::term::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// `eprintln!` through [`term::write_stderr`]: a failed write is dropped (`eprintln!` would
+/// panic).
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::term::write_stderr(format_args!("{}\n", format_args!($($arg)*)))
     };
 }
 
@@ -32,6 +40,7 @@ mod output;
 mod robot;
 mod scene;
 mod sweep;
+mod term;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -133,6 +142,10 @@ struct ReportArgs {
     /// Output directory (index.html, report.json, CSV files, SVG figures).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Also print index.html to report.pdf with headless Chromium, where it is installed.
     #[arg(long)]
     pdf: bool,
@@ -336,29 +349,23 @@ impl SurfaceArgs {
     }
 }
 
-/// Exit status when stdout is a pipe that was closed early (`hpea ... | head`): 128 + SIGPIPE,
-/// what a shell tool killed by the signal would report; nothing is printed.
-const CLOSED_PIPE_STATUS: u8 = 141;
-
-/// Writes to stdout. A closed pipe ends the run quietly with [`CLOSED_PIPE_STATUS`]; any other
-/// write error (a full disk, `> /dev/full`) is an output failure (exit status 1).
-pub(crate) fn write_stdout(args: std::fmt::Arguments) -> Result<(), Failure> {
-    use std::io::Write;
-    std::io::stdout()
-        .lock()
-        .write_fmt(args)
-        .map_err(stdout_failure)
-}
-
-fn stdout_failure(e: std::io::Error) -> Failure {
-    if e.kind() == std::io::ErrorKind::BrokenPipe {
-        Failure {
-            message: String::new(),
-            status: CLOSED_PIPE_STATUS,
-        }
-    } else {
-        Failure::output(format!("cannot write to stdout: {e}"))
-    }
+/// Refuses an output directory that holds files hpea did not write
+/// ([`hpea_sweep::check_out_dir`], the rule of every command that writes a directory):
+/// `force` is the command's `--force` (`None`: the run without a command, which has none and
+/// always writes `hpea-out`).
+pub(crate) fn check_out_dir(dir: &Path, force: Option<bool>) -> Result<(), Failure> {
+    hpea_sweep::check_out_dir(dir, force == Some(true)).map_err(|e| match e {
+        hpea_sweep::SweepError::Io { .. } => Failure::output(format!("--out {e}")),
+        hpea_sweep::SweepError::OutDir {
+            forceable: false, ..
+        } => Failure::input(format!("--out {e}")),
+        _ if force.is_none() => Failure::input(format!(
+            "{e}; the run without a command writes {DEFAULT_OUT_DIR}: move that directory away, or run it in another directory"
+        )),
+        _ => Failure::input(format!(
+            "--out {e}; choose a new or empty directory, or --force to write into it anyway"
+        )),
+    })
 }
 
 /// An error and the exit status it maps to.
@@ -380,10 +387,25 @@ impl Failure {
             status: 1,
         }
     }
+    /// An exit status with nothing to say (a closed pipe).
+    pub(crate) fn quiet(status: u8) -> Self {
+        Failure {
+            message: String::new(),
+            status,
+        }
+    }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Usage errors: clap's message on stderr (a failed write there is dropped), status 2.
+        Err(e) if e.use_stderr() => e.exit(),
+        Err(e) => return exit(help(&e)),
+    };
+    if let Some(f) = term::closed_stdout() {
+        return exit(Err(f));
+    }
     let result = match cli.command {
         None => default_run(),
         Some(Command::Impact(args)) => impact(&args),
@@ -410,16 +432,35 @@ fn main() -> ExitCode {
         Some(Command::Validate { format }) => validate(format),
     };
     // What is still buffered must reach stdout too, or the run fails.
-    let result = result.and_then(|code| {
-        use std::io::Write;
-        std::io::stdout().flush().map_err(stdout_failure)?;
+    exit(result.and_then(|code| {
+        term::flush_stdout()?;
         Ok(code)
-    });
+    }))
+}
+
+/// `--help` and `--version`: clap's text, on a terminal as clap prints it (in colour), else
+/// through [`term::write_stdout`], so that a stdout that cannot be written fails the run
+/// (clap's own printing ignores the error).
+fn help(e: &clap::Error) -> Result<ExitCode, Failure> {
+    use std::io::IsTerminal;
+    if let Some(f) = term::closed_stdout() {
+        return Err(f);
+    }
+    if std::io::stdout().is_terminal() {
+        e.exit();
+    }
+    out!("{}", e.render());
+    term::flush_stdout()?;
+    Ok(ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1)))
+}
+
+/// The exit status of a run, its error (if any) told on stderr.
+fn exit(result: Result<ExitCode, Failure>) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(f) => {
             if !f.message.is_empty() {
-                eprintln!("error: {}", f.message);
+                errln!("error: {}", f.message);
             }
             ExitCode::from(f.status)
         }
@@ -469,6 +510,7 @@ fn run_scenario(
 
 fn default_run() -> Result<ExitCode, Failure> {
     let scenario = Scenario::paper();
+    check_out_dir(Path::new(DEFAULT_OUT_DIR), None)?;
     // The verdict from the settled runs; the Fig. 7 figure and trace from the paper's window.
     let runs = run_scenario(
         &scenario,
@@ -733,7 +775,7 @@ fn write_report(
     pdf: bool,
     threads: Option<usize>,
 ) -> Result<ExitCode, Failure> {
-    let progress = |step: &str| eprintln!("report: {step}");
+    let progress = |step: &str| errln!("report: {step}");
     let options = hpea_report::ReportOptions { threads };
     let written =
         hpea_report::write_report_with(scenario, out, options, &progress).map_err(|e| match e {
@@ -782,7 +824,7 @@ fn write_report(
     if pdf {
         match hpea_report::write_pdf(out).map_err(Failure::output)? {
             Some(p) => outln!("report: {}", p.display()),
-            None => eprintln!(
+            None => errln!(
                 "report: no PDF written: Chromium is not installed (Debian: apt-get install chromium); open index.html in a browser and print it to PDF (the page has an A4 print style)"
             ),
         }
@@ -798,7 +840,7 @@ fn write_report(
         .filter(|&v| v == Outcome::Error)
         .count();
     if r.sweep.error_points > 0 || operating_errors > 0 {
-        eprintln!(
+        errln!(
             "error: the report holds ERROR points ({} of {} sweep points, {operating_errors} operating-point rows): no verdict for them; exit status {EXIT_ERROR_POINTS}",
             r.sweep.error_points, r.sweep.points
         );
@@ -813,6 +855,7 @@ fn report(args: &ReportArgs) -> Result<ExitCode, Failure> {
         None => Scenario::paper(),
     };
     args.limits.apply(&mut scenario)?;
+    check_out_dir(&args.out, Some(args.force))?;
     write_report(&scenario, &args.out, args.pdf, args.threads)
 }
 

@@ -22,6 +22,10 @@ pub struct SweepArgs {
     /// Output directory (results.csv, summary.json, plots).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Actuators, comma-separated.
     #[arg(long, value_name = "LIST")]
     actuators: Option<String>,
@@ -66,6 +70,10 @@ pub struct MergeArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Write into --out even if it holds files that hpea did not write (those of the same
+    /// names are replaced) [default: refuse such a directory].
+    #[arg(long)]
+    force: bool,
     /// Write a partial merge when shards are missing: marked incomplete, overall verdict
     /// at best INCONCLUSIVE, the missing indices listed in summary.json.
     #[arg(long)]
@@ -223,7 +231,7 @@ fn error_status(summary: &Summary) -> ExitCode {
     match summary.error_points() {
         0 => ExitCode::SUCCESS,
         n => {
-            eprintln!(
+            errln!(
                 "error: {n} of {} points are ERROR (no verdict: see their `note` in results.csv); exit status 3",
                 summary.points
             );
@@ -235,6 +243,7 @@ fn error_status(summary: &Summary) -> ExitCode {
 /// Runs `hpea sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let mut scenario = load(&args.scenario, &args.limits)?;
+    crate::check_out_dir(&args.out, Some(args.force))?;
     args.surface.apply(&mut scenario)?;
     // The actuators' own sections are checked with the spec, for the actuators it runs.
     scenario.validated_shared_params().map_err(Failure::input)?;
@@ -293,7 +302,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         summary.shards.join(", "),
         summary.verdict_label()
     );
-    println!("{}", limits_line(&spec.limits));
+    outln!("{}", limits_line(&spec.limits));
     for (k, g) in &summary.groups {
         outln!(
             "  {k}: {} PASS, {} FAIL, {} NOT-PERMISSIBLE, {} INCONCLUSIVE, {} ERROR; max peak {} N; all pass up to {} m/s",
@@ -324,6 +333,7 @@ fn write_plots(spec: &SweepSpec, out: &Path, sim: &dyn Simulator) -> Result<Vec<
 
 /// Runs `hpea merge`.
 pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
+    crate::check_out_dir(&args.out, Some(args.force))?;
     let s = hpea_sweep::merge(&args.dirs, &args.out, args.allow_incomplete).map_err(|e| {
         match e {
             // Writing the merged output failed; everything else is about the inputs.
@@ -431,11 +441,11 @@ pub fn max_speed(args: &MaxSpeedArgs) -> Result<(), Failure> {
                 speed(m.annex_a_max_speed_m_per_s),
                 m.robot_mass_kg
             );
-            println!(
+            outln!(
                 "  two-body with the cover (cover and region springs in series, not the standard's): {}",
                 speed(m.two_body_with_cover_max_speed_m_per_s)
             );
-            println!("  {}", limits_line(&spec.limits));
+            outln!("  {}", limits_line(&spec.limits));
             if !m.note.is_empty() {
                 outln!("  note: {}", m.note);
             }
