@@ -63,6 +63,9 @@
 //! left on the body is final and no later force exceeds it. A run that has not settled by
 //! the end of its observation is not settled, and its verdict is at best INCONCLUSIVE.
 
+// The loops over joints index several parallel arrays at once, as the equations do.
+#![allow(clippy::needless_range_loop)]
+
 use hpea_contact::real::ContactLaw;
 use hpea_impact::{AfterStop, Detector, InitialState, StopCategory};
 use nalgebra::DMatrix;

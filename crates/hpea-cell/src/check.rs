@@ -952,6 +952,9 @@ impl Check<'_> {
         qdot: &[Vec<f64>],
         row: &mut Row,
     ) -> Result<(), String> {
+        // A contact without numbers (a cast that did not converge, a point no joint moves)
+        // carries its reason here.
+        c.reflected_mass_kg.as_ref().map_err(|e| e.clone())?;
         let k = c.sample;
         let config = self
             .robot

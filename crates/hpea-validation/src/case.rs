@@ -133,12 +133,25 @@ pub enum Check {
     /// Reflected mass of `robots/hpea-paper-arm.urdf` against eq. 30 (`hpea-impact`).
     ReflectedMassPaperArm,
     /// The trajectory check of a trivial motion (one joint, a constrained region straight
-    /// ahead) against `hpea max-speed` at the same point (`hpea-cell`).
-    TrajectoryCheckMaxSpeed,
+    /// ahead), judged by the whole arm, against the lumped impact at the same point.
+    TrajectoryCheckLumpedPeak,
     /// The trajectory check's transient peak on the UR5e-class arm against the two-body
     /// formula of ISO/TS 15066 Annex A with the cover, written out by hand.
     #[serde(rename = "trajectory-two-body-annex-a")]
     TrajectoryTwoBodyAnnexA,
+    /// The whole-arm model on the paper's one joint against the lumped model: the largest
+    /// relative difference of peak, first peak and final force over a grid (`hpea-arm`).
+    #[serde(rename = "whole-arm-n1-equals-lumped")]
+    WholeArmN1EqualsLumped,
+    /// The whole arm's settled clamping force with the binding drive saturated at the UR5e
+    /// pose `q_rad`, against the torque box with gravity written out in the check.
+    WholeArmStaticClamp,
+    /// The whole arm with its drives off on a free chest against the two-body closed form.
+    WholeArmTwoBodyDrivesOff,
+    /// The whole arm's energy with drives, friction, gravity and damping off, over 1 s.
+    WholeArmEnergy,
+    /// A stuck whole arm's largest joint displacement between 5 s and 10 s.
+    WholeArmStick,
 }
 
 /// One-sided comparison for cases whose reference is a bound.

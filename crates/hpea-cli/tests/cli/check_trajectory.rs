@@ -612,9 +612,14 @@ fn clamped_rows_react_by_the_robots_stop() {
             let td: f64 = r[col("detection_time_s")].parse().unwrap();
             assert!((0.0..0.05).contains(&td), "{name}: detected at {td} s");
         }
-        for r in rows.iter().filter(|r| r[col("constrained")] == "false") {
-            assert_eq!(r[col("detector")], "", "{name}: a free region has no stop");
-            assert_eq!(r[col("stop_category")], "", "{name}");
+        // Free regions are the whole arm's impacts too, with the drive on until the same
+        // stop takes effect (issue 23).
+        for r in rows
+            .iter()
+            .filter(|r| r[col("constrained")] == "false" && !r[col("peak_force_n")].is_empty())
+        {
+            assert_eq!(r[col("detector")], detector, "{name}: a free region's stop");
+            assert_eq!(r[col("stop_category")], robot_category, "{name}");
         }
         let stop = &v["stop"]["clamped_contacts"];
         assert_eq!(stop["detector"], detector, "{name}");

@@ -13,6 +13,7 @@ pub(crate) mod sweep;
 pub(crate) mod table2;
 pub(crate) mod tracking;
 pub(crate) mod trajectory;
+pub(crate) mod whole_arm;
 
 pub(crate) use std::fmt;
 
@@ -234,8 +235,13 @@ pub(crate) fn compute(case: &Case) -> Result<Value, String> {
         Check::ReflectedMassTwoLink => robot::two_link(case),
         Check::MassMatrixKineticEnergy => robot::kinetic_energy(case),
         Check::ReflectedMassPaperArm => robot::paper_arm(),
-        Check::TrajectoryCheckMaxSpeed => trajectory::equals_max_speed(),
+        Check::TrajectoryCheckLumpedPeak => trajectory::lumped_peak(),
         Check::TrajectoryTwoBodyAnnexA => trajectory::two_body_annex_a(),
+        Check::WholeArmN1EqualsLumped => whole_arm::n1_equals_lumped(),
+        Check::WholeArmStaticClamp => whole_arm::static_clamp(case),
+        Check::WholeArmTwoBodyDrivesOff => whole_arm::two_body_drives_off(case),
+        Check::WholeArmEnergy => whole_arm::energy(case),
+        Check::WholeArmStick => whole_arm::stick(case),
         Check::DtHalving => fig7::dt_halving(case),
         Check::Table2 => table2::table2(case),
         Check::AirStiffness => table2::air_stiffness(case),
