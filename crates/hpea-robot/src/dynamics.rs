@@ -164,10 +164,23 @@ impl Robot {
 
     /// The joint-space mass matrix `M(q)` over the free joints (n x n, symmetric), by the
     /// composite-rigid-body algorithm (module docs).
+    ///
+    /// Errors: `q` outside the limits, or a matrix that is not finite: finite URDF values can
+    /// still overflow (a joint origin of 1e300 m squares to infinity, and infinity less
+    /// infinity is NaN), and a NaN mass matrix is never a model to assess (issue 24).
     pub fn mass_matrix(&self, q: &[f64]) -> Result<DMatrix<f64>, RobotError> {
         let pos = self.joint_positions(q)?;
         let (poses, frames) = self.poses_at(&pos);
-        Ok(self.mass_matrix_at(&poses, &frames))
+        let m = self.mass_matrix_at(&poses, &frames);
+        if m.iter().any(|x| !x.is_finite()) {
+            return Err(RobotError::NonFinite {
+                what: format!(
+                    "the mass matrix of `{}` at q = {q:?} (a URDF origin, mass or inertia too large for the arithmetic: check them)",
+                    self.name
+                ),
+            });
+        }
+        Ok(m)
     }
 
     pub(crate) fn mass_matrix_at(

@@ -668,3 +668,22 @@ fn collision_from_visual_fills_only_links_without_collision() {
         "{e}"
     );
 }
+
+/// A finite joint origin too large for the arithmetic (1e300 m: its square is infinite) loads,
+/// but its mass matrix is NaN: refused, never returned (issue 24's fuzz harness found it in
+/// robots/panda.urdf with one origin coordinate set to 1e300).
+#[test]
+fn a_mass_matrix_that_overflows_is_refused() {
+    let urdf = r#"<robot name="far">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><origin xyz="0.3 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="j" type="revolute"><origin xyz="1e300 0 0"/><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="40" velocity="5"/></joint>
+</robot>"#;
+    let robot = Robot::from_urdf_str(urdf, &[]).expect("finite values load");
+    let err = robot.mass_matrix(&[0.0]).unwrap_err().to_string();
+    assert!(err.contains("mass matrix") && err.contains("far"), "{err}");
+}
