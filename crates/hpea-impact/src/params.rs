@@ -990,7 +990,11 @@ impl ImpactParams {
                 "a finite number",
             ));
         }
-        non_negative("pneumatic.force_delay_s", p.force_delay_s)?;
+        // At most 10 s, as a stop's reaction time: the paper's delay is 5 ms (Table 2), and a
+        // delay of 1e300 s is a whole multiple of any step, but not a step count (it
+        // saturates, and the sums of step counts overflowed in the simulation: issue 24's
+        // fuzz harness).
+        within("pneumatic.force_delay_s", p.force_delay_s, 0.0, 10.0)?;
         whole_multiple("pneumatic.force_delay_s", p.force_delay_s, s.dt_s)?;
         if let Some(t) = p.max_torque_nm {
             positive("pneumatic.max_torque_nm", t)?;

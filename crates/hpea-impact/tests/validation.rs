@@ -209,3 +209,20 @@ fn kinetic_friction_above_static_friction_is_refused() {
         .contains("`pneumatic.friction.kinetic_torque_nm`"));
     assert_eq!(p.validate_for(Actuator::Electric), Ok(()));
 }
+
+/// A force delay too long for a step count (1e300 s is a whole multiple of any step) is
+/// refused with its range, never run: the simulation's step sums overflowed (a panic in a
+/// debug build; wrapped step counts, so a wrong stop decision, in a release build). Issue 24's
+/// fuzz harness found it (scenarios/paper-fig7.toml, `force_delay_s = 1e300`).
+#[test]
+fn a_force_delay_beyond_any_run_is_refused_with_its_range() {
+    for t_d in [1e300, 11.0] {
+        let mut p = ImpactParams::paper();
+        p.pneumatic.force_delay_s = t_d;
+        let e = message(ContactPointModel::new(&p, Actuator::Pneumatic));
+        assert!(
+            e.starts_with("invalid value for `pneumatic.force_delay_s`: ") && e.contains("[0, 10]"),
+            "{e}"
+        );
+    }
+}
