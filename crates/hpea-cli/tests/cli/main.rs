@@ -8,6 +8,7 @@ mod common;
 
 mod check_trajectory;
 mod full_impact;
+mod fuzz;
 mod impact;
 mod limits;
 mod monte_carlo;
