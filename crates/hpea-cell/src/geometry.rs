@@ -43,7 +43,7 @@ use crate::params::{CoverParams, RegionParams, RegionShapeKind};
 pub type MeshPoints = std::collections::BTreeMap<String, Vec<[f64; 3]>>;
 
 /// Largest rotation within one cast step, rad.
-const MAX_STEP_RAD: f64 = 0.05;
+pub const MAX_STEP_RAD: f64 = 0.05;
 /// Gap at which the contact geometry is evaluated just before the touch, m.
 const GEOMETRY_GAP_M: f64 = 1e-7;
 /// Distance at which a non-converged cast still counts as a touch, m.

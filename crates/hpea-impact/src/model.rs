@@ -211,7 +211,7 @@ impl ContactPointModel {
     /// Reduces `params` to the contact point for `actuator`, after checking what this
     /// actuator's run uses ([`ImpactParams::validate_for`]: the other actuators' sections
     /// are not this run's business); a pneumatic arm mass `M_r - M_p <= 0` is rejected
-    /// here ([`arm_mass_error`]).
+    /// here (`arm_mass_error`).
     pub fn new(params: &ImpactParams, actuator: Actuator) -> Result<Self, ImpactError> {
         params.validate_for(actuator)?;
         let d_i = params.simulation.contact_distance_m;
