@@ -429,6 +429,15 @@ impl Check<'_> {
         if let Some(p) = &c.driving_problem {
             return Err(p.clone());
         }
+        // The sweep's speed range ends at 10 m/s: a row is never given a force computed at
+        // another speed than its own (issue 24 item 2).
+        if c.approach_speed_m_per_s > hpea_sweep::MAX_SPEED_M_PER_S {
+            return Err(format!(
+                "approach speed {} m/s is above the lumped model's range of [0, {}] m/s: not simulated",
+                hpea_fmt::short(c.approach_speed_m_per_s),
+                hpea_sweep::MAX_SPEED_M_PER_S
+            ));
+        }
         let d = c.lever_arm_m;
         if !(1e-3..=10.0).contains(&d) {
             return Err(format!(
@@ -500,7 +509,7 @@ impl Check<'_> {
                     .map(|p| p.cover.thickness_m),
             }],
             payloads_kg: vec![0.0],
-            speeds_m_per_s: vec![c.approach_speed_m_per_s.min(10.0)],
+            speeds_m_per_s: vec![c.approach_speed_m_per_s],
             pressure_measure: self.pressure_measure,
             limits: self.limits.clone(),
         };

@@ -517,3 +517,58 @@ fn rows_of_a_group_the_simulator_miscounted_are_errors_not_passes() {
         );
     }
 }
+
+/// A contact faster than the lumped model's 10 m/s range (issue 24 item 2) was simulated at
+/// 10 m/s while the row showed its own speed. The whole-arm row is simulated at its own
+/// speed (its force above the 10 m/s one), and a lumped row above the range is an ERROR
+/// that says so, never a force computed at another speed.
+#[test]
+fn a_row_faster_than_10_m_per_s_is_never_given_the_10_m_per_s_force() {
+    // 25 rad/s at the 0.59 m lever: about 15 m/s.
+    let (r, _) = run(true, 25.0);
+    let row = &r.rows[0];
+    let v = row.contact.approach_speed_m_per_s;
+    assert!(v > 10.0, "approach {v} m/s");
+    assert_eq!(row.model, "whole-arm");
+    let mut p = ImpactParams::paper();
+    p.link.inertia_kg_m2 = 0.068;
+    p.electric.max_torque_nm = 40.0;
+    p.simulation.contact_distance_m = row.contact.lever_arm_m;
+    p.simulation.speed_m_per_s = 10.0;
+    p.simulation.observation = hpea_impact::Observation::Window;
+    p.simulation.window_s = 0.05;
+    p.contact.body_stiffness_n_per_m = 75_000.0;
+    let at_10 = hpea_impact::simulate(&p, Actuator::Electric, Default::default()).unwrap();
+    assert!(
+        row.peak_force_n.unwrap() > at_10.peak_force_n * 1.2,
+        "{:?} N at {v} m/s against {} N at 10 m/s",
+        row.peak_force_n,
+        at_10.peak_force_n
+    );
+    // The lumped path (pneumatic): an ERROR naming the range.
+    let (robot, cell, stop) = one_link_cell(true);
+    let start = std::f64::consts::FRAC_PI_2 - 1.2;
+    let traj = Trajectory {
+        time_s: vec![0.0, 0.01],
+        q: vec![vec![start], vec![start + 25.0 * 0.01]],
+        segment: vec!["motion".into(); 2],
+    };
+    let mut check = three_actuator_check(&robot, &cell, &stop);
+    check.actuators = vec![Actuator::Pneumatic];
+    let r = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
+    let fast: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|x| x.contact.approach_speed_m_per_s > 10.0)
+        .collect();
+    assert!(!fast.is_empty());
+    for x in fast {
+        assert_eq!(x.verdict, Outcome::Error, "{}", x.note);
+        assert_eq!(x.peak_force_n, None);
+        assert!(
+            x.note.contains("above the lumped model's range"),
+            "{}",
+            x.note
+        );
+    }
+}

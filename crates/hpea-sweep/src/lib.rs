@@ -35,6 +35,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use hpea_contact::{ContactPressure, ContactSurface, HertzMaterial, PressureMeasure};
+
+/// The largest approach speed a sweep point may have, m/s (the range the lumped model is
+/// checked over; a faster contact is not simulated, never clipped to this).
+pub const MAX_SPEED_M_PER_S: f64 = 10.0;
 use hpea_impact::{Actuator, ContactPointModel, ImpactParams, ImpactResult};
 pub use hpea_impact::{Lumped, SimulationError, Simulator};
 use hpea_iso15066::{
@@ -296,7 +300,7 @@ impl SweepSpec {
             |a| a.name(),
         )?;
         for &v in &self.speeds_m_per_s {
-            if !(v.is_finite() && (0.0..=10.0).contains(&v)) {
+            if !(v.is_finite() && (0.0..=MAX_SPEED_M_PER_S).contains(&v)) {
                 return Err(invalid(
                     "speeds (--speeds, sweep.speeds_m_per_s)",
                     v,
