@@ -285,6 +285,18 @@ fn every_lower_speed_passes(verdict: Outcome, speed_scale: Option<f64>) -> Outco
     }
 }
 
+/// The note of a row that passes at its own approach speed `v` while a slower one does not
+/// (`lowest`: that verdict and speed, when the search found one).
+fn slower_approach_fails(v: f64, lowest: Option<(String, f64)>) -> String {
+    format!(
+        "passes at its approach speed of {} m/s, but a slower approach does not{}",
+        hpea_fmt::short(v),
+        lowest
+            .map(|(verdict, u)| format!(" ({verdict} at {} m/s)", hpea_fmt::short(u)))
+            .unwrap_or_default()
+    )
+}
+
 impl Check<'_> {
     /// The joint velocity of each sample (module docs).
     pub fn velocities(trajectory: &Trajectory) -> Vec<Vec<f64>> {
@@ -893,17 +905,15 @@ impl Check<'_> {
                 let checked = every_lower_speed_passes(row.verdict, row.speed_scale);
                 if checked != row.verdict {
                     row.verdict = checked;
-                    notes.push(format!(
-                        "passes at its approach speed of {} m/s, but a slower approach does not{}",
-                        hpea_fmt::short(v),
-                        ms.lowest_non_pass_m_per_s
-                            .map(|u| format!(
-                                " ({} at {} m/s)",
+                    notes.push(slower_approach_fails(
+                        v,
+                        ms.lowest_non_pass_m_per_s.map(|u| {
+                            (
                                 ms.lowest_non_pass_verdict
                                     .map_or("-".to_string(), |o| o.to_string()),
-                                hpea_fmt::short(u)
-                            ))
-                            .unwrap_or_default()
+                                u,
+                            )
+                        }),
                     ));
                 }
                 if !notes.is_empty() {
@@ -1153,17 +1163,11 @@ impl Check<'_> {
                 let checked = every_lower_speed_passes(row.verdict, row.speed_scale);
                 if checked != row.verdict {
                     row.verdict = checked;
-                    notes.push(format!(
-                        "passes at its approach speed of {} m/s, but a slower approach does not{}",
-                        hpea_fmt::short(v0),
+                    notes.push(slower_approach_fails(
+                        v0,
                         res.lowest_non_pass
                             .as_ref()
-                            .map(|s| format!(
-                                " ({} at {} m/s)",
-                                s.evaluation.verdict,
-                                hpea_fmt::short(s.speed)
-                            ))
-                            .unwrap_or_default()
+                            .map(|s| (s.evaluation.verdict.to_string(), s.speed)),
                     ));
                 }
             }
