@@ -73,7 +73,7 @@ radius_m = 0.1
 COUNT = {"sample"}
 FLAG = {"constrained"}
 TEXT = {"segment", "actuator", "link", "region", "body_region", "contact_type",
-        "driving_joint", "verdict", "detector", "note"}
+        "driving_joint", "verdict", "detector", "model", "note"}
 
 
 def cell(tmp_path, extra_robot=""):
