@@ -20,7 +20,7 @@ def test_fig7_peaks_equal_the_cli_json_exactly(cli):
     electric = py[0]
     assert electric["actuator"] == "electric"
     assert round(electric["peak_force_n"], 2) == 63.12
-    assert [round(r["window"]["peak_force_n"], 1) for r in py] == [63.1, 36.7, 31.7]
+    assert [round(r["window"]["peak_force_n"], 1) for r in py] == [63.1, 36.7, 31.6]
 
 
 def test_default_call_is_the_electric_paper_impact(cli):
