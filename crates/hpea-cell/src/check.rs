@@ -59,7 +59,7 @@ use hpea_contact::{ContactSurface, PressureMeasure};
 use hpea_impact::{Actuator, ImpactParams, Simulator};
 use hpea_iso15066::{BodyRegion, ContactType, LimitSet, Outcome};
 use hpea_robot::{JointKind, Robot, Trajectory, Unit};
-use hpea_sweep::{ContactPoint, DesignPoint, MaxSpeed, PointResult, SpeedSearch, SweepSpec};
+use hpea_sweep::{DesignPoint, MaxSpeed, PointResult, SpeedSearch, SweepSpec};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -215,7 +215,7 @@ pub struct Row {
 
 /// What a clamped contact's impact says about its protective stop: the detector, when it
 /// fired, the category and the deceleration (the columns of [`Row`]).
-type StopOutcome = (
+pub(crate) type StopOutcome = (
     Option<hpea_impact::Detector>,
     Option<f64>,
     Option<u8>,
@@ -223,7 +223,7 @@ type StopOutcome = (
 );
 
 /// A clamped contact's impact, assessed, with what it says of its stop; or why there is none.
-type Evaluated = Result<(PointResult, StopOutcome), String>;
+pub(crate) type Evaluated = Result<(PointResult, StopOutcome), String>;
 
 /// The worst row of a group.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -277,7 +277,7 @@ pub struct CheckResult {
 /// only a PASS if every slower approach passes too (speed scale at least 1), since a
 /// contact at a lower speed (an oblique hit, a slowed robot) is just as possible; otherwise
 /// it is INCONCLUSIVE. Every other verdict stands.
-fn every_lower_speed_passes(verdict: Outcome, speed_scale: Option<f64>) -> Outcome {
+pub(crate) fn every_lower_speed_passes(verdict: Outcome, speed_scale: Option<f64>) -> Outcome {
     if verdict == Outcome::Pass && speed_scale.is_none_or(|s| s.is_nan() || s < 1.0) {
         Outcome::Inconclusive
     } else {
@@ -287,7 +287,7 @@ fn every_lower_speed_passes(verdict: Outcome, speed_scale: Option<f64>) -> Outco
 
 /// The note of a row that passes at its own approach speed `v` while a slower one does not
 /// (`lowest`: that verdict and speed, when the search found one).
-fn slower_approach_fails(v: f64, lowest: Option<(String, f64)>) -> String {
+pub(crate) fn slower_approach_fails(v: f64, lowest: Option<(String, f64)>) -> String {
     format!(
         "passes at its approach speed of {} m/s, but a slower approach does not{}",
         hpea_fmt::short(v),
@@ -424,109 +424,6 @@ impl Check<'_> {
             });
         }
         Ok((out, horizon))
-    }
-
-    /// The one-point sweep of a contact for an actuator (None with the reason when the
-    /// contact cannot be mapped onto the impact model). Its stop is the robot's
-    /// ([`crate::StopParams::impact_stop`]): the category, the reaction time and the
-    /// deceleration of the driving joint at its speed in `qdot` (the joint velocities of
-    /// every sample).
-    fn spec(
-        &self,
-        c: &Contact,
-        actuator: Actuator,
-        qdot: &[Vec<f64>],
-    ) -> Result<SweepSpec, String> {
-        let m_u = c.reflected_mass_kg.clone()?;
-        if let Some(p) = &c.driving_problem {
-            return Err(p.clone());
-        }
-        // The sweep's speed range ends at 10 m/s: a row is never given a force computed at
-        // another speed than its own (issue 24 item 2).
-        if c.approach_speed_m_per_s > hpea_sweep::MAX_SPEED_M_PER_S {
-            return Err(format!(
-                "approach speed {} m/s is above the lumped model's range of [0, {}] m/s: not simulated",
-                hpea_fmt::short(c.approach_speed_m_per_s),
-                hpea_sweep::MAX_SPEED_M_PER_S
-            ));
-        }
-        let d = c.lever_arm_m;
-        if !(1e-3..=10.0).contains(&d) {
-            return Err(format!(
-                "the driving joint `{}` moves the contact point {} m per rad along the normal: outside the lumped model's contact distance range [0.001, 10] m (a joint pushing nearly along the contact line, or a grazing touch); no verdict",
-                c.driving_joint,
-                hpea_fmt::short(d)
-            ));
-        }
-        let region = &self.cell.regions[c.region].params;
-        let part_cover = self
-            .cell
-            .parts
-            .iter()
-            .find(|p| p.link == c.link)
-            .map(|p| p.cover.stiffness_n_per_m);
-        let mut base = self.base.clone();
-        base.payload.mass_kg = 0.0;
-        base.simulation.contact_distance_m = d;
-        let free: Vec<String> = self.robot.free_joints().map(|j| j.name.clone()).collect();
-        let joint = free
-            .iter()
-            .position(|n| *n == c.driving_joint)
-            .ok_or_else(|| format!("no free joint `{}` drives the contact", c.driving_joint))?;
-        let w = qdot[c.sample][joint];
-        base.stop = Some(self.stop.impact_stop(
-            self.base.stop.as_ref(),
-            self.stop.deceleration_rad_per_s2(joint, &free, w),
-        ));
-        let own = match self.actuator_inertia {
-            ActuatorInertia::Added => 0.0,
-            ActuatorInertia::InUrdf => {
-                // What eq. 30 adds for the actuator: it is linear in the link inertia, so the
-                // actuator's share is m_R(I_link = m_u d^2) - m_u (a zero link inertia would
-                // be refused by the pneumatic model, whose piston mass must stay below M_r).
-                let mut p = base.clone();
-                p.link.inertia_kg_m2 = m_u * d * d;
-                hpea_impact::ContactPointModel::new(&p, actuator)
-                    .map_err(|e| e.to_string())?
-                    .equivalent_mass_kg
-                    - m_u
-            }
-        };
-        let link_mass = m_u - own;
-        if link_mass.is_nan() || link_mass <= 0.0 {
-            return Err(format!(
-                "the reflected mass {} kg is not above the {} actuator's own {} kg at d = {} m (robot.actuator_inertia = \"in-urdf\")",
-                hpea_fmt::short(m_u),
-                actuator,
-                hpea_fmt::short(own),
-                hpea_fmt::short(d)
-            ));
-        }
-        base.link.inertia_kg_m2 = link_mass * d * d;
-        let spec = SweepSpec {
-            base,
-            actuators: vec![actuator],
-            contact_points: vec![ContactPoint {
-                label: region.name.clone(),
-                contact_distance_m: d,
-                body_region: region.region,
-                constrained: region.constrained,
-                surface: self.link_surfaces[c.link],
-                cover_stiffness_n_per_m: part_cover,
-                cover_thickness_m: self
-                    .cell
-                    .parts
-                    .iter()
-                    .find(|p| p.link == c.link)
-                    .map(|p| p.cover.thickness_m),
-            }],
-            payloads_kg: vec![0.0],
-            speeds_m_per_s: vec![c.approach_speed_m_per_s],
-            pressure_measure: self.pressure_measure,
-            limits: self.limits.clone(),
-        };
-        spec.validate().map_err(|e| e.to_string())?;
-        Ok(spec)
     }
 
     /// Runs the check over `trajectory` with `sim` (the lumped model for this version).
@@ -717,7 +614,12 @@ impl Check<'_> {
     }
 
     /// A row with the contact and the limits, no result yet (an ERROR until filled in).
-    fn empty_row(&self, trajectory: &Trajectory, c: &Contact, actuator: Actuator) -> Row {
+    pub(crate) fn empty_row(
+        &self,
+        trajectory: &Trajectory,
+        c: &Contact,
+        actuator: Actuator,
+    ) -> Row {
         let region = &self.cell.regions[c.region].params;
         let ct = if region.constrained {
             ContactType::QuasiStatic
@@ -753,433 +655,6 @@ impl Check<'_> {
             force_left_n: None,
             two_body_force_n: None,
         }
-    }
-
-    /// The transient (free region) row: the two-body model with the cover (module docs).
-    fn two_body_row(
-        &self,
-        trajectory: &Trajectory,
-        c: &Contact,
-        actuator: Actuator,
-        qdot: &[Vec<f64>],
-    ) -> Row {
-        let mut row = self.empty_row(trajectory, c, actuator);
-        let region = &self.cell.regions[c.region].params;
-        let ct = ContactType::Transient;
-        let out = (|| -> Result<(), String> {
-            let spec = self.spec(c, actuator, qdot)?;
-            let params = spec.params_for(&spec.point(0));
-            let m_r = hpea_impact::ContactPointModel::new(&params, actuator)
-                .map_err(|e| e.to_string())?
-                .equivalent_mass_kg;
-            let data = self.limits.region(region.region);
-            let mu = hpea_iso15066::annex_a::reduced_mass_kg(data.effective_mass_kg, m_r)
-                .map_err(|e| e.to_string())?;
-            let k = params.contact.model().series_stiffness_n_per_m;
-            let surface = self.link_surfaces[c.link];
-            let judge = |v: f64| -> Result<
-                (Outcome, f64, hpea_iso15066::PressureAssessment, String),
-                String,
-            > {
-                let f = params.contact.model().two_body_peak_force_n(mu, v);
-                let fc = self
-                    .limits
-                    .check_peak_force(region.region, ct, f)
-                    .map_err(|e| e.to_string())?;
-                let pa = hpea_iso15066::assess_pressure(
-                    &self.limits,
-                    &surface,
-                    self.pressure_measure,
-                    region.region,
-                    ct,
-                    f,
-                )
-                .map_err(|e| e.to_string())?;
-                let verdict = pa.combined_with(fc.verdict());
-                let mut note: Vec<String> = fc.note().map(str::to_string).into_iter().collect();
-                note.extend(pa.note.clone());
-                Ok((verdict, f, pa, note.join("; ")))
-            };
-            let v = c.approach_speed_m_per_s;
-            let (verdict, f, pa, note) = judge(v)?;
-            if !f.is_finite() {
-                return Err(format!("non-finite two-body force {f} N"));
-            }
-            row.peak_force_n = Some(f);
-            row.peak_pressure_pa = pa.checked_pa();
-            row.verdict = verdict;
-            row.note = if note.is_empty() {
-                format!(
-                    "two-body model with the cover (m_R = {} kg, mu = {} kg, k = {} N/m)",
-                    hpea_fmt::short(m_r),
-                    hpea_fmt::short(mu),
-                    hpea_fmt::short(k)
-                )
-            } else {
-                note
-            };
-            row.annex_a_max_speed_m_per_s = row.limit_n.and_then(|l| {
-                hpea_iso15066::annex_a::max_permissible_speed_from_force_m_per_s(
-                    l,
-                    mu,
-                    data.spring_constant_n_per_m,
-                )
-                .ok()
-            });
-            // The largest passing speed: force and pressure grow with v, so the passing
-            // speeds are an interval from 0; bisect its end.
-            if judge(1e-9)?.0 != Outcome::Pass {
-                row.note.push_str("; no speed passes");
-                return Ok(());
-            }
-            let (mut lo, mut hi) = (1e-9, 1.0);
-            while judge(hi)?.0 == Outcome::Pass {
-                lo = hi;
-                hi *= 2.0;
-                if hi > 1e3 {
-                    break;
-                }
-            }
-            for _ in 0..200 {
-                if (hi - lo) <= 1e-9 * hi {
-                    break;
-                }
-                let mid = 0.5 * (lo + hi);
-                if judge(mid)?.0 == Outcome::Pass {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            row.max_speed_m_per_s = Some(lo);
-            row.speed_scale = Some(lo / v);
-            Ok(())
-        })();
-        if let Err(msg) = out {
-            row.verdict = Outcome::Error;
-            row.note = format!("not evaluated: {msg}");
-        }
-        row
-    }
-
-    fn row(
-        &self,
-        trajectory: &Trajectory,
-        c: &Contact,
-        actuator: Actuator,
-        eval: &Evaluated,
-        search: &Result<MaxSpeed, String>,
-    ) -> Row {
-        let mut row = self.empty_row(trajectory, c, actuator);
-        let e = match eval {
-            Ok((e, stop)) => {
-                (
-                    row.detector,
-                    row.detection_time_s,
-                    row.stop_category,
-                    row.stop_deceleration_rad_per_s2,
-                ) = *stop;
-                e
-            }
-            Err(msg) => {
-                row.note = format!("not evaluated: {msg}");
-                return row;
-            }
-        };
-        row.peak_force_n = e.peak_force_n;
-        row.limit_n = e.limit_n;
-        row.peak_pressure_pa = e.peak_pressure_pa;
-        row.pressure_limit_pa = e.pressure_limit_pa;
-        row.verdict = e.verdict;
-        row.note = e.note.clone();
-        let v = c.approach_speed_m_per_s;
-        match search {
-            Ok(ms) => {
-                row.max_speed_m_per_s = ms.max_speed_m_per_s;
-                row.annex_a_max_speed_m_per_s = ms.annex_a_max_speed_m_per_s;
-                row.speed_scale = ms.max_speed_m_per_s.map(|m| m / v);
-                let mut notes = Vec::new();
-                if !ms.note.is_empty() && !ms.converged {
-                    notes.push(format!("speed scale: {}", ms.note));
-                }
-                let checked = every_lower_speed_passes(row.verdict, row.speed_scale);
-                if checked != row.verdict {
-                    row.verdict = checked;
-                    notes.push(slower_approach_fails(
-                        v,
-                        ms.lowest_non_pass_m_per_s.map(|u| {
-                            (
-                                ms.lowest_non_pass_verdict
-                                    .map_or("-".to_string(), |o| o.to_string()),
-                                u,
-                            )
-                        }),
-                    ));
-                }
-                if !notes.is_empty() {
-                    if !row.note.is_empty() {
-                        row.note.push_str("; ");
-                    }
-                    row.note.push_str(&notes.join("; "));
-                }
-            }
-            Err(msg) => {
-                if row.verdict == Outcome::Pass {
-                    row.verdict = Outcome::Inconclusive;
-                }
-                row.note.push_str(&format!("; no speed scale: {msg}"));
-            }
-        }
-        row
-    }
-
-    /// A row judged by a model that leaves out the rest of the arm (the driving joint's
-    /// lumped model: the other joints rigid, no gravity; or the closed-form two-body model):
-    /// not a PASS. Its PASS is INCONCLUSIVE and says why.
-    fn lumped_is_not_a_pass(mut row: Row) -> Row {
-        if row.verdict == Outcome::Pass {
-            row.verdict = Outcome::Inconclusive;
-            if !row.note.is_empty() {
-                row.note.push_str("; ");
-            }
-            row.note.push_str(&format!(
-                "judged by the {} actuator's lumped model on the driving joint alone (the other joints rigid, no gravity): the whole-arm model has electric joint drives only, so this is not a PASS",
-                row.actuator
-            ));
-        }
-        row
-    }
-
-    /// A contact judged by the whole-arm model (issue 23, [`crate::arm`]): the impact at the
-    /// programmed speed, the speed scale from the same model's speed search (every slower
-    /// evaluated speed passes), the static clamp bound of a clamped contact, the force left
-    /// on the body, and the Annex A two-body figures beside a free contact's verdict.
-    fn whole_arm_row(&self, trajectory: &Trajectory, c: &Contact, qdot: &[Vec<f64>]) -> Row {
-        let mut row = self.empty_row(trajectory, c, Actuator::Electric);
-        row.model = "whole-arm";
-        if let Err(msg) = self.fill_whole_arm_row(trajectory, c, qdot, &mut row) {
-            row.verdict = Outcome::Error;
-            row.note = format!("not evaluated: {msg}");
-        }
-        row
-    }
-
-    fn fill_whole_arm_row(
-        &self,
-        trajectory: &Trajectory,
-        c: &Contact,
-        qdot: &[Vec<f64>],
-        row: &mut Row,
-    ) -> Result<(), String> {
-        // A contact without numbers (a cast that did not converge, a point no joint moves)
-        // carries its reason here.
-        c.reflected_mass_kg.as_ref().map_err(|e| e.clone())?;
-        let k = c.sample;
-        let config = self
-            .robot
-            .configuration(&trajectory.q[k], &qdot[k])
-            .map_err(|e| e.to_string())?;
-        let region = &self.cell.regions[c.region].params;
-        let data = self.limits.region(region.region);
-        let part_cover = self
-            .cell
-            .parts
-            .iter()
-            .find(|p| p.link == c.link)
-            .map(|p| p.cover.stiffness_n_per_m);
-        let mut cp = self.base.contact.clone();
-        cp.body_stiffness_n_per_m = data.spring_constant_n_per_m;
-        if let Some(part) = self.cell.parts.iter().find(|p| p.link == c.link) {
-            // The link's cover: its stiffness, and its thickness, at which it bottoms out.
-            cp.cover_stiffness_n_per_m = part.cover.stiffness_n_per_m;
-            cp.cover_thickness_m = Some(part.cover.thickness_m);
-        }
-        cp.body_mass_kg = (!region.constrained).then_some(data.effective_mass_kg);
-        let contact = cp.model();
-        let body = if region.constrained {
-            hpea_arm::BodySupport::Clamped
-        } else {
-            hpea_arm::BodySupport::Free {
-                effective_mass_kg: data.effective_mass_kg,
-            }
-        };
-        let free: Vec<String> = self.robot.free_joints().map(|j| j.name.clone()).collect();
-        let decel: Vec<f64> = (0..free.len())
-            .map(|i| self.stop.deceleration_rad_per_s2(i, &free, qdot[k][i]))
-            .collect();
-        let driving = free.iter().position(|n| *n == c.driving_joint);
-        let stop = self.stop.impact_stop(
-            self.base.stop.as_ref(),
-            driving.map_or(decel[0], |d| decel[d]),
-        );
-        let stated = |j: &str| {
-            self.robot
-                .joints
-                .iter()
-                .any(|x| x.name == j && x.armature > 0.0)
-        };
-        let inputs = crate::arm::Inputs {
-            robot: self.robot,
-            base: &self.base,
-            whole_arm: &self.whole_arm,
-            add_actuator_inertia: self.actuator_inertia == ActuatorInertia::Added,
-            stated_armature: &stated,
-        };
-        let (arm, clamp) = crate::arm::build(
-            &inputs,
-            &config,
-            c.link,
-            &c.point_link_m,
-            &c.normal,
-            &qdot[k],
-            &decel,
-            body,
-            contact,
-        )?;
-        let sim = crate::arm::simulation(&self.base, stop.clone());
-        let v0 = c.approach_speed_m_per_s;
-        let point = ContactPoint {
-            label: region.name.clone(),
-            contact_distance_m: c.lever_arm_m,
-            body_region: region.region,
-            constrained: region.constrained,
-            surface: self.link_surfaces[c.link],
-            cover_stiffness_n_per_m: part_cover,
-            cover_thickness_m: cp.cover_thickness_m,
-        };
-        let judge = |v: f64| -> (PointResult, Option<hpea_arm::ArmImpactResult>) {
-            let mut pr = PointResult {
-                index: 0,
-                actuator: Actuator::Electric,
-                speed_m_per_s: v,
-                contact_distance_m: c.lever_arm_m,
-                payload_kg: 0.0,
-                body_region: region.region,
-                contact_point: region.name.clone(),
-                contact_type: point.contact_type(),
-                peak_force_n: None,
-                settled: false,
-                observed_s: None,
-                force_bound_n: None,
-                limit_n: self
-                    .limits
-                    .force_limit_n(region.region, point.contact_type()),
-                margin_n: None,
-                peak_pressure_pa: None,
-                pressure_limit_pa: self
-                    .limits
-                    .pressure_limit_pa(region.region, point.contact_type()),
-                pressure_margin_pa: None,
-                pressure_verdict: None,
-                verdict: Outcome::Error,
-                note: String::new(),
-            };
-            match hpea_arm::simulate(&arm.with_speed_scale(v / v0), &sim) {
-                Ok(r) => {
-                    pr.observed_s = Some(r.observed_s);
-                    hpea_sweep::assess_observed(
-                        &self.limits,
-                        &point,
-                        self.pressure_measure,
-                        &r.observed_contact(),
-                        r.peak_force_n,
-                        &mut pr,
-                    );
-                    (pr, Some(r))
-                }
-                Err(e) => {
-                    pr.note = e.to_string();
-                    (pr, None)
-                }
-            }
-        };
-        let (pr, run) = judge(v0);
-        let run = run.ok_or_else(|| pr.note.clone())?;
-        row.peak_force_n = pr.peak_force_n;
-        row.limit_n = pr.limit_n;
-        row.peak_pressure_pa = pr.peak_pressure_pa;
-        row.pressure_limit_pa = pr.pressure_limit_pa;
-        row.verdict = pr.verdict;
-        row.detector = stop.detector();
-        row.detection_time_s = run.detection_time_s;
-        row.stop_category = stop.category.map(u8::from);
-        row.stop_deceleration_rad_per_s2 = Some(stop.deceleration_rad_per_s2);
-        row.force_left_n = run.settled.then_some(run.final_force_n);
-        let mut notes: Vec<String> = Vec::new();
-        if !pr.note.is_empty() {
-            notes.push(pr.note.clone());
-        }
-        if region.constrained {
-            row.static_clamp_force_n = clamp.force_n;
-            match (clamp.force_n, clamp.limiting_joint) {
-                (Some(f), j) => notes.push(format!(
-                    "static clamp bound {f:.1} N{}",
-                    j.map(|j| format!(" (limited by `{}`)", free[j]))
-                        .unwrap_or_default()
-                )),
-                (None, _) => notes.push(clamp.note.clone().unwrap_or_default()),
-            }
-        }
-        if !run.saturated_joints.is_empty() {
-            notes.push(format!(
-                "at the torque limit: {}",
-                run.saturated_joints.join(", ")
-            ));
-        }
-        // The standard's figures beside a free contact (never the verdict), with the arm's
-        // own mass along the normal (Khatib 1995 on the model's `M`, actuators included).
-        let m_arm = arm
-            .mass_matrix_kg_m2
-            .clone()
-            .cholesky()
-            .map(|f| 1.0 / arm.normal_jacobian_m.dot(&f.solve(&arm.normal_jacobian_m)));
-        if let Some(m_u) = &m_arm {
-            let mu = hpea_iso15066::annex_a::reduced_mass_kg(data.effective_mass_kg, *m_u);
-            if let (false, Ok(mu)) = (region.constrained, mu) {
-                let f2 = contact.two_body_peak_force_n(mu, v0);
-                row.two_body_force_n = Some(f2);
-                row.annex_a_max_speed_m_per_s = row.limit_n.and_then(|l| {
-                    hpea_iso15066::annex_a::max_permissible_speed_from_force_m_per_s(
-                        l,
-                        mu,
-                        data.spring_constant_n_per_m,
-                    )
-                    .ok()
-                });
-            }
-        }
-        // The speed scale: the same model's search over the approach speed.
-        let search = SpeedSearch {
-            scan_points: self.whole_arm.scan_points,
-            ..self.search
-        };
-        match hpea_sweep::largest_passing_speed(|v| judge(v).0, &search) {
-            Ok(res) => {
-                row.max_speed_m_per_s = res.largest_passing;
-                row.speed_scale = res.largest_passing.map(|m| m / v0);
-                if !res.converged && !res.note.is_empty() {
-                    notes.push(format!("speed scale: {}", res.note));
-                }
-                let checked = every_lower_speed_passes(row.verdict, row.speed_scale);
-                if checked != row.verdict {
-                    row.verdict = checked;
-                    notes.push(slower_approach_fails(
-                        v0,
-                        res.lowest_non_pass
-                            .as_ref()
-                            .map(|s| (s.evaluation.verdict.to_string(), s.speed)),
-                    ));
-                }
-            }
-            Err(e) => {
-                if row.verdict == Outcome::Pass {
-                    row.verdict = Outcome::Inconclusive;
-                }
-                notes.push(format!("no speed scale: {e}"));
-            }
-        }
-        row.note = notes.join("; ");
-        Ok(())
     }
 
     fn summarise(

@@ -17,9 +17,11 @@
 #![warn(missing_docs)]
 
 pub mod arm;
+mod arm_row;
 pub mod check;
 mod error;
 pub mod geometry;
+mod lumped_row;
 pub mod params;
 pub mod posture;
 

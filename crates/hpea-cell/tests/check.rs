@@ -572,3 +572,42 @@ fn a_row_faster_than_10_m_per_s_is_never_given_the_10_m_per_s_force() {
         );
     }
 }
+
+/// A row judged on the driving joint alone (pneumatic and hybrid: no whole-arm drive model)
+/// leaves out the other joints and gravity, so it is never a PASS: rows that pass on their
+/// own lumped impact are INCONCLUSIVE and say why (without the cap they would be PASSes).
+#[test]
+fn a_driving_joint_row_is_never_a_pass() {
+    // Slow into a free chest: the two-body closed form (about 53 N) is far below 280 N.
+    let (robot, cell, stop) = one_link_cell(false);
+    let start = std::f64::consts::FRAC_PI_2 - 1.2;
+    let traj = Trajectory {
+        time_s: vec![0.0, 0.01],
+        q: vec![vec![start], vec![start + 0.5 * 0.01]],
+        segment: vec!["motion".into(); 2],
+    };
+    let mut check = three_actuator_check(&robot, &cell, &stop);
+    check.actuators = vec![Actuator::Pneumatic, Actuator::Hybrid];
+    let r = check.run(&traj, &Lumped::default(), &|| {}).unwrap();
+    let lumped: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|x| x.model == "driving-joint")
+        .collect();
+    assert!(!lumped.is_empty());
+    for x in &lumped {
+        assert_ne!(x.verdict, Outcome::Pass, "{x:?}");
+    }
+    let capped = lumped
+        .iter()
+        .filter(|x| {
+            x.verdict == Outcome::Inconclusive
+                && x.note.contains("lumped model on the driving joint alone")
+        })
+        .count();
+    assert!(
+        capped >= 1,
+        "no row passed on its own impact: the cap is untested"
+    );
+    assert_ne!(r.summary.verdict, Outcome::Pass);
+}

@@ -548,29 +548,14 @@ pub fn assess_point(
     simulated: Result<ImpactResult, SimulationError>,
 ) -> PointResult {
     let c = &spec.contact_points[point.contact];
-    let contact_type = c.contact_type();
-    let mut row = PointResult {
-        index: point.index,
-        actuator: point.actuator,
-        speed_m_per_s: point.speed_m_per_s,
-        contact_distance_m: c.contact_distance_m,
-        payload_kg: point.payload_kg,
-        body_region: c.body_region,
-        contact_point: c.label.clone(),
-        contact_type,
-        peak_force_n: None,
-        settled: false,
-        observed_s: None,
-        force_bound_n: None,
-        limit_n: spec.limits.force_limit_n(c.body_region, contact_type),
-        margin_n: None,
-        peak_pressure_pa: None,
-        pressure_limit_pa: spec.limits.pressure_limit_pa(c.body_region, contact_type),
-        pressure_margin_pa: None,
-        pressure_verdict: None,
-        verdict: Outcome::Error,
-        note: String::new(),
-    };
+    let mut row = PointResult::unassessed(
+        &spec.limits,
+        c,
+        point.index,
+        point.actuator,
+        point.speed_m_per_s,
+        point.payload_kg,
+    );
     let r = match simulated {
         Ok(r) => r,
         Err(e) => {
@@ -667,6 +652,43 @@ pub fn assess_observed(
     notes.extend(pressure.note);
     row.verdict = verdict;
     row.note = notes.join("; ");
+}
+
+impl PointResult {
+    /// The row of a point at contact `c` before its impact is assessed: its limits, and an
+    /// ERROR verdict until [`assess_observed`] fills it in.
+    pub fn unassessed(
+        limits: &LimitSet,
+        c: &ContactPoint,
+        index: u64,
+        actuator: Actuator,
+        speed_m_per_s: f64,
+        payload_kg: f64,
+    ) -> PointResult {
+        let contact_type = c.contact_type();
+        PointResult {
+            index,
+            actuator,
+            speed_m_per_s,
+            contact_distance_m: c.contact_distance_m,
+            payload_kg,
+            body_region: c.body_region,
+            contact_point: c.label.clone(),
+            contact_type,
+            peak_force_n: None,
+            settled: false,
+            observed_s: None,
+            force_bound_n: None,
+            limit_n: limits.force_limit_n(c.body_region, contact_type),
+            margin_n: None,
+            peak_pressure_pa: None,
+            pressure_limit_pa: limits.pressure_limit_pa(c.body_region, contact_type),
+            pressure_margin_pa: None,
+            pressure_verdict: None,
+            verdict: Outcome::Error,
+            note: String::new(),
+        }
+    }
 }
 
 /// Which slice of the sweep this run evaluates.
